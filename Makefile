@@ -1,0 +1,31 @@
+# Every target creates .venv on first use and installs the pinned dependencies.
+VENV  := .venv
+PY    := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test bench system-deps clean
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	touch $@
+
+# graphviz's `dot` draws the Diagram SVGs; installed with apt-get where we may.
+system-deps:
+	@command -v dot >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && apt-get install -y -qq graphviz >/dev/null; \
+	  else echo "note: graphviz 'dot' is missing; diagrams are written as .dot instead of .svg"; fi; }
+
+demo: $(STAMP) system-deps
+	$(PY) -m sequences.demo
+
+test: $(STAMP) system-deps
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) -m sequences.bench
+
+clean:
+	rm -rf $(VENV) out

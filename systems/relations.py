@@ -1,0 +1,59 @@
+"""``Relations``: the Drake System that turns object observations into relation frames."""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from systems.port_types import ObjectObservations, RelationFrame, View
+from systems.relation_params import RelationParams
+from systems.relations_core import relation_frame, trim_history
+
+
+class Relations(LeafSystem):
+    """T/N, SSR and DSR between every pair of objects (numpy core: relations_core).
+
+    Input ``observations`` (ObjectObservations); output ``relations`` (RelationFrame) for
+    the observations now. The DSR window's past frames are abstract state, appended by a
+    periodic update at ``frame_rate`` Hz from
+    ``start_time``; the output is computed from that history and
+    the current input, so downstream systems updating at the same instant see this
+    frame's relations, not the previous one's.
+    """
+
+    def __init__(self, names, kinds, view: View = View(), params: RelationParams = RelationParams(),
+                 frame_rate: float = 30.0, start_time: float = 0.0):
+        super().__init__()
+        self._rotation = view.rotation()
+        self._params = params
+        n = len(names)
+        proto_obs = ObjectObservations(0.0, 0, tuple(names), tuple(kinds), np.full((n, 6), np.nan),
+                                       np.zeros(n, bool), np.zeros(n, bool))
+        self.DeclareAbstractInputPort("observations", AbstractValue.Make(proto_obs))
+        proto_frame, _ = relation_frame(proto_obs, (), self._rotation, params)
+        self._history = self.DeclareAbstractState(AbstractValue.Make(()))
+        self.DeclareAbstractOutputPort("relations", lambda: AbstractValue.Make(proto_frame),
+                                       self._CalcRelations,
+                                       prerequisites_of_calc={self.all_input_ports_ticket(),
+                                                              self.all_state_ticket()})
+        self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / frame_rate, start_time, self._UpdateHistory)
+
+    def _Compute(self, context):
+        obs = self.get_input_port(0).Eval(context)
+        history = context.get_abstract_state(self._history).get_value()
+        # A frame already remembered (same index) is not its own past.
+        if history and history[-1].t >= obs.t - 1e-12:
+            history = history[:-1]
+        return relation_frame(obs, history, self._rotation, self._params)
+
+    def _CalcRelations(self, context, output):
+        output.set_value(self._Compute(context)[0])
+
+    def _UpdateHistory(self, context, state):
+        obs = self.get_input_port(0).Eval(context)
+        history = context.get_abstract_state(self._history).get_value()
+        if history and history[-1].t >= obs.t - 1e-12:
+            return  # no new frame since the last update
+        _, snapshot = self._Compute(context)
+        state.get_mutable_abstract_state(self._history).set_value(
+            trim_history(history + (snapshot,), obs.t, self._params.dsr_window))
