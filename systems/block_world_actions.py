@@ -58,7 +58,7 @@ COVER_SIZE = (0.07, 0.07, 0.10)   # open-bottom: walls 6 mm, inner 58 mm
 BLOCK_SIZE = (0.04, 0.04, 0.04)
 DISTRACTOR_SIZE = (0.04, 0.04, 0.06)
 GRIP_HEIGHT = 0.035     # m, hand bottom above the table while it holds the cover
-LIFT_CLEARANCE = 0.012  # m, the rim passes this far over the block's top
+LIFT_CLEARANCE = 0.018  # m, the rim passes this far over the block's top
 LANDING_DROP = 0.008    # m, the last part of the lowering, done slowly
 LEAVE_RUN, LEAVE_RISE = 0.40, 0.24
 
@@ -70,9 +70,9 @@ class HideTiming:
     approach: float = 3.0    # from out of view to the cover's side
     hold: float = 1.2        # fingers close
     lift: float = 1.4        # the rim rises over the block's top ...
-    transfer: float = 1.6    # ... while the cover travels over the block
-    apex_overlap: float = 0.2  # the lowering starts before the lift ends: no stop at the top
-    lower: float = 1.55      # the cover comes down over the block ...
+    transfer: float = 1.5    # ... while the cover travels over the block
+    apex_overlap: float = 0.3  # the lowering starts before the lift ends: no stop at the top
+    lower: float = 1.75      # the cover comes down over the block ...
     land: float = 1.2        # ... and slows to rest on the table
     land_overlap: float = 0.45
     release: float = 1.2

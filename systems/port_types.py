@@ -121,6 +121,12 @@ class Esec:
     def tn_matrix(self) -> list[tuple[str, ...]]:
         return [c.tn for c in self.columns]
 
+    def sec(self) -> "Esec":
+        """The SEC: only the columns where the T/N sub-table changes (the paper's older
+        Semantic Event Chain); compare SECs on their T/N rows."""
+        cols = [c for k, c in enumerate(self.columns) if k == 0 or c.tn != self.columns[k - 1].tn]
+        return Esec(dict(self.roles), tuple(cols), self.tot, self.pairs)
+
     def to_json(self) -> dict:
         return {
             "format": "esec/1",

@@ -1,5 +1,4 @@
 """Every threshold of the relations and the event chain, in one typed object."""
-from __future__ import annotations
 
 from dataclasses import dataclass
 
@@ -11,6 +10,11 @@ class RelationParams:
     Attributes:
         touch_tolerance: m. Two objects touch (T) when their point clouds come this close
             (k-d tree), or, without clouds, when their boxes do. Default 1 cm.
+        enclosure_gap: m. An object whose footprint lies within another's touches it when
+            the vertical gap between their boxes is at most this: the paper counts a cover
+            over an object as touching it. It is wider than ``touch_tolerance`` because a
+            camera loses the enclosed object's top behind the cover's wall (about the
+            wall-to-object clearance times the tangent of the viewing angle, plus a pixel).
         stable_distance: m, the paper's epsilon = 1 cm. Over one DSR window an object
             whose box centre moved more than this is "moving" (MT/HT/FMT), and a
             box-to-box distance that changed by more than this is getting close (GC) or
@@ -25,6 +29,7 @@ class RelationParams:
     """
 
     touch_tolerance: float = 0.01
+    enclosure_gap: float = 0.02
     stable_distance: float = 0.01
     near_distance: float = 0.10
     dsr_window: float = 10 / 30
@@ -32,7 +37,7 @@ class RelationParams:
     min_points: int = 12
 
     def __post_init__(self):
-        for name in ("touch_tolerance", "stable_distance", "near_distance", "dsr_window",
+        for name in ("touch_tolerance", "enclosure_gap", "stable_distance", "near_distance", "dsr_window",
                      "min_duration"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"RelationParams.{name} must be > 0, got {getattr(self, name)}")

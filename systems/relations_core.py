@@ -11,7 +11,7 @@ Decisions where the paper is silent or garbled (each is tested in tests/test_rel
   query. A box whose footprint (its extent across the two horizontal view axes) lies
   within another's and whose vertical gap to it is within the tolerance also touches:
   the paper's "covering is touching when the cup encloses the object", which a camera
-  cannot see as point contact. Without clouds (tracks files, the geometry oracle) the
+  cannot see as point contact (the ground takes no part in this). Without clouds (tracks files, the geometry oracle) the
   box gap alone decides.
 * SSR. The paper's exception conditions ("xmin > xmax and xmax < xmin") can never hold
   as written; we read them as "the boxes do not overlap along that axis". Every
@@ -30,7 +30,8 @@ Decisions where the paper is silent or garbled (each is tested in tests/test_rel
   relation.
 * DSR. Over the window (paper: 10 frames at 30 fps), with box-to-box distance delta and
   box centre displacement: touching pairs are MT (both moved more than
-  ``stable_distance``), HT (neither) or FMT (one); other pairs are GC / MA when delta
+  ``stable_distance``, counting only the translation of its box, see ``rigid_shift``),
+  HT (neither) or FMT (one); other pairs are GC / MA when delta
   shrank / grew by more than ``stable_distance``, else S; Q beyond ``near_distance``.
   The paper states the distance between box centres; we use the distance between the
   boxes, since the centre of a large ground moves relative to a hand gliding over it,
@@ -82,7 +83,7 @@ def footprint_within(b: np.ndarray, tol: float) -> np.ndarray:
     return inside.all(axis=2)
 
 
-def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, params: RelationParams,
+def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: RelationParams,
                     overlaps: np.ndarray | None = None) -> np.ndarray:
     """(n, n) symmetric bool touching matrix (diagonal False).
 
@@ -93,14 +94,16 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, params: Relation
     ov = axis_overlaps(b) if overlaps is None else overlaps
     tol = params.touch_tolerance
     with np.errstate(invalid="ignore"):
-        near = box_gaps(ov) <= tol
+        gaps = box_gaps(ov)
     both = visible[:, None] & visible[None, :]
-    near &= both
-    np.fill_diagonal(near, False)
-    if clouds is None:
-        return near
+    np.fill_diagonal(both, False)
     within = footprint_within(b, tol)
-    enclosed = (within | within.T) & near
+    covering = np.array([k != "ground" for k in kinds])  # the ground encloses nothing
+    enclosed = ((within | within.T) & (gaps <= params.enclosure_gap) & both
+                & covering[:, None] & covering[None, :])
+    near = (gaps <= tol) & both
+    if clouds is None:
+        return near | enclosed
     touching = enclosed.copy()
     lo, hi = b[:, :3], b[:, 3:]
     for i, j in zip(*np.nonzero(np.triu(near & ~enclosed))):
@@ -230,12 +233,27 @@ def dynamic_relations(gap_now: np.ndarray, gap_past: np.ndarray, moved: np.ndarr
 
 
 class FrameSnapshot:
-    """What the DSR window remembers of a past frame (view-coordinate box centres, gaps)."""
+    """What the DSR window remembers of a past frame (view-coordinate boxes, gaps)."""
 
-    __slots__ = ("t", "centres", "gaps", "visible")
+    __slots__ = ("t", "boxes", "gaps", "visible")
 
-    def __init__(self, t, centres, gaps, visible):
-        self.t, self.centres, self.gaps, self.visible = t, centres, gaps, visible
+    def __init__(self, t, boxes, gaps, visible):
+        self.t, self.boxes, self.gaps, self.visible = t, boxes, gaps, visible
+
+
+def rigid_shift(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """(n,) length of the part of each box's change that is a translation.
+
+    Per axis, a box that translates moves both its faces the same way; one that is
+    partly occluded (or comes out of occlusion) moves only one face. The translation
+    along an axis is taken as the smaller face shift when both move the same way, else 0,
+    so an object disappearing behind a cover does not look as if it moved.
+    """
+    with np.errstate(invalid="ignore"):
+        d_lo, d_hi = after[:, :3] - before[:, :3], after[:, 3:] - before[:, 3:]
+        same = np.sign(d_lo) == np.sign(d_hi)
+        shift = np.where(same, np.sign(d_lo) * np.minimum(np.abs(d_lo), np.abs(d_hi)), 0.0)
+        return np.linalg.norm(shift, axis=1)
 
 
 def window_start(history, t: float, window: float):
@@ -262,20 +280,17 @@ def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams):
     ov = axis_overlaps(b)
     with np.errstate(invalid="ignore"):
         gaps = box_gaps(ov)
-    touching = touching_matrix(b, visible, obs.clouds, params, ov)
+    touching = touching_matrix(b, visible, obs.clouds, obs.kinds, params, ov)
     ssr = static_relations(b, touching, obs.kinds, params, ov)
-    centres = 0.5 * (b[:, :3] + b[:, 3:])
     past = window_start(history, obs.t, params.dsr_window)
     if past is None:
-        past = FrameSnapshot(obs.t, centres, gaps, visible)
-    with np.errstate(invalid="ignore"):
-        shift = np.linalg.norm(centres - past.centres, axis=1)
-    moved = (shift > params.stable_distance) & visible & past.visible
+        past = FrameSnapshot(obs.t, b, gaps, visible)
+    moved = (rigid_shift(past.boxes, b) > params.stable_distance) & visible & past.visible
     moved &= np.array([k != "ground" for k in obs.kinds])
     dsr = dynamic_relations(gaps, past.gaps, moved, touching, params)
     frame = RelationFrame(obs.t, obs.frame, tuple(obs.names), tuple(obs.kinds), visible,
                           np.asarray(obs.destroyed, dtype=bool), touching, ssr, dsr)
-    return frame, FrameSnapshot(obs.t, centres, gaps, visible)
+    return frame, FrameSnapshot(obs.t, b, gaps, visible)
 
 
 def trim_history(history: tuple, t: float, window: float) -> tuple:

@@ -1,0 +1,240 @@
+"""The block world (the paper's VR study, re-created) as one Drake Diagram.
+
+    ScriptedMotion -> MultibodyPositionToGeometryPose -> SceneGraph
+    SceneGraph -> RgbdSensor -> ObjectPerception  \\
+    SceneGraph -> GeometryOracle                   >-> Relations -> EsecAccumulator
+                                 (one of the two) /
+    SceneGraph -> MeshcatVisualizer (optional recording)
+
+The MultibodyPlant only holds the models (from model directives) and is not simulated:
+the block world's objects move because a human-like script says so, as the VR actions
+replayed recorded human motion. A scenario is a typed YAML file read with
+``yaml_load_typed`` (sequences/scenes/*.yaml).
+"""
+
+import dataclasses
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.geometry import (Meshcat, MeshcatVisualizer, MeshcatVisualizerParams,
+                              MakeRenderEngineVtk, Role, SceneGraph)
+from pydrake.multibody.parsing import (LoadModelDirectives, Parser, ProcessModelDirectives)
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.rendering import MultibodyPositionToGeometryPose
+from pydrake.systems.sensors import CameraConfig, RgbdSensor
+
+from diagrams.esec_pipeline import EsecChain, add_esec_chain
+from systems.block_world_actions import ACTIONS, BlockWorldAction
+from systems.depth_segmentation import DepthNoise
+from systems.geometry_oracle import GeometryOracle
+from systems.object_perception import ObjectPerception
+from systems.port_types import Esec, View
+from systems.relation_params import RelationParams
+from systems.scripted_motion import ScriptedMotion
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MODELS = os.path.join(REPO, "models")
+SCENE_DIR = os.path.join(REPO, "sequences", "scenes")
+PERCEPTIONS = ("camera", "oracle")
+
+
+def _scene_files() -> dict:
+    return {f[:-5]: os.path.join(SCENE_DIR, f) for f in sorted(os.listdir(SCENE_DIR))
+            if f.endswith(".yaml")}
+
+
+SCENES = _scene_files()
+
+
+@dataclass
+class DepthNoiseConfig:
+    """Depth noise of the camera front-end: Gaussian ``sigma_m`` (m) on every depth,
+    a ``dropout`` fraction of pixels without return, seeded per frame."""
+
+    sigma_m: float = 0.0
+    dropout: float = 0.0
+    seed: int = 0
+
+
+@dataclass
+class BlockWorldScenario:
+    """What to simulate: an action variant, its scene, the camera and the front-end.
+
+    ``directives`` is a model-directives file relative to the repository; ``camera`` is
+    Drake's own ``CameraConfig`` (the ESEC's left/right/front/back are its axes);
+    ``perception`` is "camera" (render depth + labels, segment) or "oracle" (boxes from
+    SceneGraph geometry, no rendering).
+    """
+
+    action: str = "hide"
+    variant: int = 0
+    directives: str = "models/block_world/hide.dmd.yaml"
+    perception: str = "camera"
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
+    relations: RelationParams = field(default_factory=RelationParams)
+
+
+def load_scenario(path: str, **overrides) -> BlockWorldScenario:
+    """Read a scenario YAML file (typed) and apply keyword overrides."""
+    scenario = yaml_load_typed(schema=BlockWorldScenario, filename=path,
+                               defaults=BlockWorldScenario())
+    return dataclasses.replace(scenario, **overrides)
+
+
+@dataclass
+class BlockWorld:
+    """A built block-world Diagram and the handles a runner needs."""
+
+    diagram: object
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    action: BlockWorldAction
+    chain: EsecChain
+    meshcat: "Meshcat | None"
+    visualizer: "MeshcatVisualizer | None"
+    sensor: "RgbdSensor | None"
+
+
+def camera_view(X_WC) -> View:
+    """The ESEC view axes of a camera: its right, its forward direction projected on the
+    table plane, and up."""
+    R = X_WC.rotation().matrix()
+    right = R[:, 0].copy(); right[2] = 0.0; right /= np.linalg.norm(right)
+    up = np.array([0.0, 0.0, 1.0])
+    forward = np.cross(up, right)
+    return View(tuple(right), tuple(forward), tuple(up))
+
+
+def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = None) -> BlockWorld:
+    """Build the Diagram of ``scenario``; with ``meshcat`` it is visualised there."""
+    if scenario.action not in ACTIONS:
+        raise ValueError(f"unknown action {scenario.action!r}; valid: {', '.join(sorted(ACTIONS))}")
+    if scenario.perception not in PERCEPTIONS:
+        raise ValueError(f"unknown perception {scenario.perception!r}; valid: {', '.join(PERCEPTIONS)}")
+    action = ACTIONS[scenario.action](scenario.variant)
+    frame_rate = scenario.camera.fps
+
+    builder = DiagramBuilder()
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    plant = MultibodyPlant(0.0)  # a geometry container, never simulated
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    parser = Parser(plant)
+    parser.package_map().PopulateFromFolder(MODELS)
+    ProcessModelDirectives(LoadModelDirectives(os.path.join(REPO, scenario.directives)), plant, parser)
+    plant.Finalize()
+
+    bodies = {o.name: plant.GetBodyByName(o.name) for o in action.objects if o.kind != "ground"}
+    script = builder.AddNamedSystem("scripted_motion", ScriptedMotion(plant, action.choreography, bodies))
+    to_pose = builder.AddNamedSystem("to_geometry_pose", MultibodyPositionToGeometryPose(plant))
+    builder.Connect(script.get_output_port(), to_pose.get_input_port())
+    builder.Connect(to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id()))
+
+    config = scenario.camera
+    X_WC = config.X_PB.GetDeterministicValue() @ config.X_BC.GetDeterministicValue()
+    color_camera, depth_camera = config.MakeCameras()
+    view = camera_view(X_WC)
+    sensor = None
+    if scenario.perception == "camera":
+        scene_graph.AddRenderer(config.renderer_name, MakeRenderEngineVtk(config.renderer_class))
+        sensor = builder.AddNamedSystem(
+            f"rgbd_sensor_{config.name}",
+            RgbdSensor(scene_graph.world_frame_id(), X_WC, color_camera, depth_camera))
+        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+        label_to_row = {int(plant.GetBodyByName(o.name).index()): row
+                        for row, o in enumerate(action.objects)}
+        n = scenario.noise
+        perception = builder.AddNamedSystem("object_perception", ObjectPerception(
+            action.names, action.kinds, label_to_row, depth_camera.core().intrinsics(), X_WC,
+            min_points=scenario.relations.min_points,
+            noise=DepthNoise(n.sigma_m, n.dropout, n.seed) if (n.sigma_m or n.dropout) else None,
+            frame_rate=frame_rate))
+        builder.Connect(sensor.depth_image_32F_output_port(), perception.GetInputPort("depth_image"))
+        builder.Connect(sensor.label_image_output_port(), perception.GetInputPort("label_image"))
+    else:
+        perception = builder.AddNamedSystem("geometry_oracle", GeometryOracle(
+            plant, scene_graph, action.names, action.kinds, {o.name: o.name for o in action.objects},
+            camera=(depth_camera.core().intrinsics(), X_WC),
+            enclosure_tolerance=scenario.relations.touch_tolerance, frame_rate=frame_rate))
+        builder.Connect(scene_graph.get_query_output_port(), perception.GetInputPort("query_object"))
+    chain = add_esec_chain(builder, perception.GetOutputPort("observations"), action.names,
+                           action.kinds, view, scenario.relations, frame_rate)
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat,
+            MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / frame_rate))
+    diagram = builder.Build()
+    diagram.set_name(f"block_world_{scenario.action}")
+    return BlockWorld(diagram, plant, scene_graph, action, chain, meshcat, visualizer, sensor)
+
+
+@dataclass
+class SceneRun:
+    """The result of simulating a scenario."""
+
+    esec: Esec
+    scenario: BlockWorldScenario
+    sim_time: float
+    wall_time: float
+
+
+def simulate(world: BlockWorld, record: str | None = None, svg: str | None = None,
+             progress=None) -> Esec:
+    """Simulate the whole action; optionally save a Meshcat HTML recording and the SVG."""
+    if svg:
+        write_diagram_svg(world.diagram, svg)
+    simulator = Simulator(world.diagram)
+    if world.visualizer is not None and record:
+        world.visualizer.StartRecording(set_visualizations_while_recording=False)
+    simulator.Initialize()
+    end = world.action.duration
+    step = 1.0
+    t = 0.0
+    while t < end:
+        t = min(end, t + step)
+        simulator.AdvanceTo(t)
+        if progress:
+            progress(t, end)
+    if world.visualizer is not None and record:
+        world.visualizer.StopRecording()
+        world.visualizer.PublishRecording()
+        os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
+        with open(record, "w") as f:
+            f.write(world.meshcat.StaticHtml())
+    acc = world.chain.accumulator
+    return acc.GetOutputPort("esec").Eval(acc.GetMyContextFromRoot(simulator.get_context()))
+
+
+def write_diagram_svg(diagram, path: str) -> str:
+    """Draw the Diagram with graphviz; without ``dot`` write the .dot text instead."""
+    import pydot
+    import shutil
+    dot = diagram.GetGraphvizString(max_depth=1)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    if shutil.which("dot") is None:
+        path = os.path.splitext(path)[0] + ".dot"
+        with open(path, "w") as f:
+            f.write(dot)
+        return path
+    (graph,) = pydot.graph_from_dot_data(dot)
+    graph.write_svg(path)
+    return path
+
+
+def simulate_scene(name: str, variant: int = 0, perception: str = "camera",
+                   record: str | None = None, svg: str | None = None,
+                   progress=None, **overrides) -> SceneRun:
+    """Load scene ``name`` (sequences/scenes/NAME.yaml), build, simulate."""
+    scenario = load_scenario(SCENES[name], variant=variant, perception=perception, **overrides)
+    meshcat = Meshcat() if record else None
+    world = build_block_world(scenario, meshcat)
+    start = time.perf_counter()
+    esec = simulate(world, record=record, svg=svg, progress=progress)
+    return SceneRun(esec, scenario, world.action.duration, time.perf_counter() - start)

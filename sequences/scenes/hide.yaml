@@ -1,0 +1,28 @@
+# The block-world Hide of the paper's Figure 1: one camera in front of the table, low
+# enough (27 degrees down) to see under the cover's rim until it is nearly down.
+action: hide
+variant: 0
+directives: models/block_world/hide.dmd.yaml
+perception: camera
+camera:
+  name: front
+  width: 320
+  height: 240
+  fps: 30
+  focal: !FovDegrees { y: 50 }
+  z_near: 0.05
+  z_far: 3.0
+  clipping_near: 0.05
+  clipping_far: 3.0
+  X_PB:
+    translation: [0.0, -0.90, 0.45]
+    rotation: !Rpy { deg: [-116.565, 0.0, 0.0] }
+  renderer_name: vtk
+  renderer_class: !RenderEngineVtkParams { backend: EGL }
+  rgb: false
+  depth: true
+  label: true
+noise:
+  sigma_m: 0.0
+  dropout: 0.0
+  seed: 0
