@@ -192,7 +192,7 @@ def simulate(world: BlockWorld, record: str | None = None, svg: str | None = Non
         write_diagram_svg(world.diagram, svg)
     simulator = Simulator(world.diagram)
     if world.visualizer is not None and record:
-        world.visualizer.StartRecording(set_visualizations_while_recording=False)
+        world.visualizer.StartRecording(set_transforms_while_recording=False)
     simulator.Initialize()
     end = world.action.duration
     step = 1.0

@@ -50,6 +50,7 @@ def encode_tracks(tracks: Tracks, params: RelationParams = RelationParams()) -> 
     simulator = Simulator(diagram)
     simulator.get_mutable_context().SetTime(float(tracks.times[0]))
     simulator.Initialize()
-    simulator.AdvanceTo(float(tracks.times[-1]))
+    # Drake runs a periodic update that falls on the end time only when it steps past it.
+    simulator.AdvanceTo(float(tracks.times[-1]) + 0.5 / tracks.fps)
     context = chain.accumulator.GetMyContextFromRoot(simulator.get_context())
     return chain.accumulator.GetOutputPort("esec").Eval(context)

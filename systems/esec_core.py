@@ -25,7 +25,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from systems.port_types import GROUND, HAND, OBJECT, PAIRS, ROLES, Esec, EsecColumn, RelationFrame
+from systems.port_types import (GROUND, HAND, OBJECT, PAIRS, ROLES, Esec, EsecColumn,
+                                RelationFrame, SharedWhenCopied)
 from systems.relation_params import RelationParams
 
 _ROLE_INDEX = {r: i for i, r in enumerate(ROLES)}
@@ -34,7 +35,7 @@ _EPS = 1e-9
 
 
 @dataclass(frozen=True)
-class ChainState:
+class ChainState(SharedWhenCopied):
     """Everything the accumulator remembers (immutable: each frame makes a new one).
 
     ``touch`` is the debounced touching matrix used for roles; ``touch_raw`` /
@@ -42,8 +43,9 @@ class ChainState:
     ``roles`` holds the object index of H, 1, 2, 3, G (None while unassigned).
     ``raw`` is the current 30-cell state (T/N rows, then SSR, then DSR) and ``since``
     the (t, frame) at which each cell took its value.
-    ``recent`` keeps the relation frames of the last ``min_duration``: a role is
-    confirmed that long after its touch, and the cells since then are recomputed with it.
+    ``recent`` keeps the relation frames since the oldest touch change not yet confirmed
+    (about the last ``min_duration``): a role is confirmed that long after its touch, and
+    the cells since then are recomputed with it.
     """
 
     names: tuple[str, ...]
@@ -161,7 +163,13 @@ def step(state: ChainState, frame: RelationFrame, params: RelationParams) -> Cha
     _assign_roles(state, events, roles, role_onsets)
     roles = tuple(roles)
 
-    recent = tuple(f for f in state.recent if frame.t - f.t < params.min_duration + _EPS) + (frame,)
+    # Keep the frames back to the oldest touch change pending or confirmed now: confirmation
+    # comes on the first frame at least min_duration after the onset, which can be later
+    # than that (a frame period not dividing min_duration, e.g. 25 fps), and the replay
+    # below must reach back to the onset itself.
+    onsets = [e[0] for e in events] + [float(s) for s in touch_since[np.isfinite(touch_since)]]
+    keep_from = min(onsets, default=frame.t)
+    recent = tuple(f for f in state.recent if f.t >= keep_from - _EPS) + (frame,)
     raw, since = state.raw, state.since
     if role_onsets:
         # Replay the frames since the new role's touch began, as if known from then on.

@@ -16,6 +16,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 HAND, GROUND, OBJECT = "hand", "ground", "object"
+
+
+class SharedWhenCopied:
+    """Mixin for values that are never changed after construction.
+
+    Drake copies abstract values (deepcopy, in Python) whenever it clones a Context or
+    prepares a state update; for these immutable values a copy may be the value itself,
+    which keeps per-frame updates cheap. Their numpy arrays must not be written to.
+    """
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
 KINDS = (HAND, GROUND, OBJECT)
 
 # The ten role pairs of an ESEC, in the paper's row order (Figure 1).
@@ -41,7 +56,7 @@ class View:
 
 
 @dataclass(frozen=True)
-class ObjectObservations:
+class ObjectObservations(SharedWhenCopied):
     """What a perception front-end saw of every scene object in one frame.
 
     Attributes:
@@ -70,7 +85,7 @@ class ObjectObservations:
 
 
 @dataclass(frozen=True)
-class RelationFrame:
+class RelationFrame(SharedWhenCopied):
     """Relations between every pair of scene objects in one frame.
 
     ``touching``, ``ssr`` and ``dsr`` are (n, n) arrays indexed like ``names``.
@@ -91,7 +106,7 @@ class RelationFrame:
 
 
 @dataclass(frozen=True)
-class EsecColumn:
+class EsecColumn(SharedWhenCopied):
     """One event column: the full state of all 30 cells (no blanks).
 
     ``t`` (seconds) and ``frame`` are the onset of the change that created the column; the
@@ -106,7 +121,7 @@ class EsecColumn:
 
 
 @dataclass(frozen=True)
-class Esec:
+class Esec(SharedWhenCopied):
     """An Enriched Semantic Event Chain (``esec/1``).
 
     ``roles`` maps each role (H, 1, 2, 3, G) to an object id or None; ``tot`` is the time

@@ -27,7 +27,8 @@ Decisions where the paper is silent or garbled (each is tested in tests/test_rel
   j when its right-axis extent is within the gap between them and its up and forward
   extents are within the overlap of theirs (i and j not touching, none of them the
   ground). The pairs (k, i) and (k, j) then read Bw in place of a non-touching
-  relation.
+  relation, in both orders: an ESEC row lists its roles in a fixed order, and "one of
+  the two lies between the other and a third object" should show whichever comes first.
 * DSR. Over the window (paper: 10 frames at 30 fps), with box-to-box distance delta and
   box centre displacement: touching pairs are MT (both moved more than
   ``stable_distance``, counting only the translation of its box, see ``rigid_shift``),
@@ -44,6 +45,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from systems.port_types import RelationFrame, SharedWhenCopied
 from systems.relation_params import RelationParams
 
 # Code tables. Raw directional relations before collapsing into Ar.
@@ -87,8 +89,9 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
                     overlaps: np.ndarray | None = None) -> np.ndarray:
     """(n, n) symmetric bool touching matrix (diagonal False).
 
-    ``clouds``: None, or a per-object sequence of (k, 3) world-frame point arrays (None for
-    an object without points). Clouds are compared in any common frame, so world is fine.
+    ``clouds``: None, or a per-object sequence of (k, 3) point arrays (None for an object
+    without points) in the frame of ``b`` (view coordinates): the points are cropped by
+    the boxes before the k-d tree query, so both must be in one frame.
     """
     n = len(b)
     ov = axis_overlaps(b) if overlaps is None else overlaps
@@ -232,7 +235,7 @@ def dynamic_relations(gap_now: np.ndarray, gap_past: np.ndarray, moved: np.ndarr
     return out
 
 
-class FrameSnapshot:
+class FrameSnapshot(SharedWhenCopied):
     """What the DSR window remembers of a past frame (view-coordinate boxes, gaps)."""
 
     __slots__ = ("t", "boxes", "gaps", "visible")
@@ -273,14 +276,18 @@ def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams):
     ``history`` holds the snapshots of earlier frames, oldest first (only those inside
     the DSR window are needed).
     """
-    from systems.port_types import RelationFrame  # local: keeps this module numpy-only
 
     b = to_view_boxes(np.asarray(obs.boxes, dtype=float), rotation)
     visible = np.asarray(obs.visible, dtype=bool)
     ov = axis_overlaps(b)
     with np.errstate(invalid="ignore"):
         gaps = box_gaps(ov)
-    touching = touching_matrix(b, visible, obs.clouds, obs.kinds, params, ov)
+    clouds = obs.clouds
+    if clouds is not None and not np.array_equal(rotation, np.eye(3)):
+        # World points into the view frame of the boxes (touching_matrix crops by box).
+        clouds = tuple(None if c is None else np.asarray(c, dtype=float) @ rotation.T
+                       for c in clouds)
+    touching = touching_matrix(b, visible, clouds, obs.kinds, params, ov)
     ssr = static_relations(b, touching, obs.kinds, params, ov)
     past = window_start(history, obs.t, params.dsr_window)
     if past is None:

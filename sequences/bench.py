@@ -1,0 +1,89 @@
+"""Benchmarks, measured side by side in one run (`make bench`).
+
+(a) Relations + EsecAccumulator replaying an 8-object tracks file, in a Simulator.
+(b) The camera pipeline of the block-world hide: render depth + labels (VTK, EGL),
+    segment, boxes, relations and chain, at 320x240 and 640x480; the oracle front-end
+    (no rendering) for comparison.
+
+Each figure is frames per second of simulated 30 fps camera frames, the median of
+``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
+The machine is noisy: compare ratios within one run, not absolute numbers across runs.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import statistics
+import time
+
+import numpy as np
+
+CAMERA_RATE = 30.0
+
+
+def eight_object_tracks():
+    """The hide choreography plus three more distractor blocks: 8 objects, 30 fps."""
+    from systems.block_world_actions import hide
+    from systems.tracks_file import tracks_from_arrays
+    act = hide(0)
+    times = np.arange(int(act.duration * CAMERA_RATE) + 1) / CAMERA_RATE
+    boxes = np.stack([act.choreography.boxes(act.names, t) for t in times])
+    extra = np.array([[-0.25 + 0.06 * j, 0.18, 0.0, -0.21 + 0.06 * j, 0.22, 0.05] for j in range(3)])
+    boxes = np.concatenate([boxes, np.repeat(extra[None], len(times), axis=0)], axis=1)
+    names = act.names + ("extra_1", "extra_2", "extra_3")
+    kinds = act.kinds + ("object",) * 3
+    return tracks_from_arrays(names, kinds, times, boxes)
+
+
+def bench_tracks(repeats: int) -> dict:
+    from diagrams.esec_pipeline import encode_tracks
+    tracks = eight_object_tracks()
+    rates = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        encode_tracks(tracks)
+        rates.append(len(tracks.times) / (time.perf_counter() - start))
+    return {"what": "(a) tracks replay, 8 objects: relations + accumulator",
+            "fps": statistics.median(rates)}
+
+
+def bench_scene(perception: str, width: int, height: int, seconds: float, repeats: int) -> dict:
+    from pydrake.systems.analysis import Simulator
+    from diagrams.block_world import SCENES, build_block_world, load_scenario
+    scenario = load_scenario(SCENES["hide"], perception=perception)
+    camera = copy.copy(scenario.camera)
+    camera.width, camera.height = width, height
+    scenario.camera = camera
+    rates = []
+    for _ in range(repeats):
+        world = build_block_world(scenario)
+        simulator = Simulator(world.diagram)
+        simulator.Initialize()
+        simulator.AdvanceTo(0.5)   # warm-up: renderer start, caches
+        start = time.perf_counter()
+        simulator.AdvanceTo(0.5 + seconds)
+        rates.append(seconds * CAMERA_RATE / (time.perf_counter() - start))
+    label = f"(b) camera pipeline {width}x{height}" if perception == "camera" else \
+        "(b') oracle front-end (no rendering)"
+    return {"what": label, "fps": statistics.median(rates)}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m sequences.bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--seconds", type=float, default=6.0, help="simulated seconds per scene run")
+    args = p.parse_args(argv)
+    rows = [bench_tracks(args.repeats),
+            bench_scene("camera", 320, 240, args.seconds, args.repeats),
+            bench_scene("camera", 640, 480, args.seconds, args.repeats),
+            bench_scene("oracle", 320, 240, args.seconds, args.repeats)]
+    targets = {"(a)": 1000.0, "(b) camera pipeline 320x240": 30.0}
+    print(f"{'benchmark':58} {'frames/s':>9} {'x 30 fps':>9}  target")
+    for r in rows:
+        target = next((f">= {v:g} fps" for k, v in targets.items() if r["what"].startswith(k)), "")
+        print(f"{r['what']:58} {r['fps']:9.0f} {r['fps'] / CAMERA_RATE:9.1f}  {target}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
