@@ -18,8 +18,8 @@ from diagrams.block_world import simulate_scene
 from sequences.encode import write_json_atomically
 from systems.esec_table import format_esec
 
-REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "..",
-                         "shared", "reference", "figure1_hide_esec.json")
+REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                         "reference", "figure1_hide_esec.json")
 
 
 def compare_with_figure1(esec, reference_path: str = REFERENCE) -> str:

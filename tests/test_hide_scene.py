@@ -12,8 +12,7 @@ import pytest
 from diagrams.block_world import SCENES, simulate_scene
 from systems.block_world_actions import hide
 
-REFERENCE = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "reference",
-                         "figure1_hide_esec.json")
+REFERENCE = os.path.join(os.path.dirname(__file__), "..", "reference", "figure1_hide_esec.json")
 
 # (column, sub-table, pair): (figure, ours, why)
 DIFFERENCES_BOTH = {
