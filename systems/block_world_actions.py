@@ -19,15 +19,12 @@ TABLE_SIZE = (0.60, 0.50, 0.04)  # the table top is the plane z = 0
 
 @dataclass(frozen=True)
 class SceneObject:
-    """One block of the block world.
-
-    ``model`` names the SDFormat file in models/block_world/ that draws it; ``size`` is
-    its box extent in metres (for the open-bottom cover, the outer extent).
-    """
+    """One block of the block world: ``name`` is also its model and body name in the
+    scene's directives; ``size`` is its box extent in metres (for the open-bottom cover,
+    the outer extent). tests/test_hide_scene.py checks the sizes against the models."""
 
     name: str
     kind: str
-    model: str
     size: tuple[float, float, float]
 
 
@@ -74,7 +71,7 @@ class HideTiming:
     apex_overlap: float = 0.3  # the lowering starts before the lift ends: no stop at the top
     lower: float = 1.75      # the cover comes down over the block ...
     land: float = 1.2        # ... and slows to rest on the table
-    land_overlap: float = 0.45
+    land_overlap: float = 0.45  # the landing starts before the lowering ends
     release: float = 1.2
     leave: float = 4.0
 
@@ -121,11 +118,11 @@ def hide(variant: int = 0, timing: HideTiming = HideTiming()) -> BlockWorldActio
         Submovement(t_release, t_gone, (-LEAVE_RUN, 0.0, LEAVE_RISE)),
     ))
     objects = (
-        SceneObject("hand", HAND, "hand.sdf", HAND_SIZE),
-        SceneObject("table", GROUND, "table.sdf", TABLE_SIZE),
-        SceneObject("cover", OBJECT, "cover.sdf", COVER_SIZE),
-        SceneObject("block", OBJECT, "block.sdf", BLOCK_SIZE),
-        SceneObject("distractor", OBJECT, "distractor.sdf", DISTRACTOR_SIZE),
+        SceneObject("hand", HAND, HAND_SIZE),
+        SceneObject("table", GROUND, TABLE_SIZE),
+        SceneObject("cover", OBJECT, COVER_SIZE),
+        SceneObject("block", OBJECT, BLOCK_SIZE),
+        SceneObject("distractor", OBJECT, DISTRACTOR_SIZE),
     )
     chor = Choreography(
         sizes={o.name: o.size for o in objects},

@@ -1,8 +1,9 @@
 """Scripted, human-like motion of the block world (numpy core of ``ScriptedMotion``).
 
 A human demonstration is modelled the way the paper's VR actions look: the hand block
-moves as a superposition of minimum-jerk submovements, and an object the hand grasps moves rigidly with it between grasp and
-release. Objects never rotate in the hide action, so every box stays axis-aligned.
+moves as a superposition of minimum-jerk submovements, and an object the hand grasps
+moves rigidly with it between grasp and release. Objects never rotate in the hide, so
+every box stays axis-aligned.
 
 Positions are box centres in the world frame (metres, z up; the table top is z = 0).
 """
