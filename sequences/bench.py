@@ -5,7 +5,10 @@
     segment, boxes, relations and chain, at 320x240 and 640x480; the oracle front-end
     (no rendering) for comparison.
 
-Each figure is frames per second of simulated 30 fps camera frames, the median of
+(c) The chaining statistics: 10000 draws x 120 orders = 1.2 million cases, drawn from
+    Table 1 and evaluated with the game's timing rule (target <= 2 s).
+
+Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
 The machine is noisy: compare ratios within one run, not absolute numbers across runs.
 """
@@ -68,6 +71,17 @@ def bench_scene(perception: str, width: int, height: int, seconds: float, repeat
     return {"what": label, "fps": statistics.median(rates)}
 
 
+def bench_chain(repeats: int) -> float:
+    """Median seconds for 1.2 million chaining cases (draws + evaluation, no plots)."""
+    from sequences.chain import draw_table1, evaluate
+    runs = []
+    for seed in range(repeats):
+        start = time.perf_counter()
+        evaluate(draw_table1(10000, np.random.default_rng(seed)))
+        runs.append(time.perf_counter() - start)
+    return statistics.median(runs)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m sequences.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--repeats", type=int, default=3)
@@ -82,6 +96,8 @@ def main(argv=None) -> int:
     for r in rows:
         target = next((f">= {v:g} fps" for k, v in targets.items() if r["what"].startswith(k)), "")
         print(f"{r['what']:58} {r['fps']:9.0f} {r['fps'] / CAMERA_RATE:9.1f}  {target}")
+    print(f"{'(c) chaining, 1.2 million cases (Table 1 draws x 120 orders)':58} "
+          f"{bench_chain(args.repeats):8.2f} s {'':9}  <= 2 s")
     return 0
 
 
