@@ -6,7 +6,8 @@
                                  (one of the two) /
     SceneGraph -> MeshcatVisualizer (optional recording)
 
-The MultibodyPlant only holds the models (from model directives) and is not simulated:
+The MultibodyPlant only holds the models (the table from model directives, the blocks
+made from their per-variant specification) and is not simulated:
 the block world's objects move because a human-like script says so, as the VR actions
 replayed recorded human motion. A scenario is a typed YAML file read with
 ``yaml_load_typed`` (sequences/scenes/*.yaml).
@@ -29,7 +30,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
 from diagrams.esec_pipeline import EsecChain, add_esec_chain
-from systems.block_world_actions import ACTIONS, BlockWorldAction
+from systems.block_world_actions import ACTIONS, BOX, CONTAINER, COVER, WALL, BlockWorldAction
 from systems.depth_segmentation import DepthNoise
 from systems.geometry_oracle import GeometryOracle
 from systems.object_perception import ObjectPerception
@@ -39,16 +40,9 @@ from systems.scripted_motion import ScriptedMotion
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODELS = os.path.join(REPO, "models")
-SCENE_DIR = os.path.join(REPO, "sequences", "scenes")
+SCENARIO = os.path.join(REPO, "sequences", "scenes", "block_world.yaml")
 PERCEPTIONS = ("camera", "oracle")
-
-
-def _scene_files() -> dict:
-    return {f[:-5]: os.path.join(SCENE_DIR, f) for f in sorted(os.listdir(SCENE_DIR))
-            if f.endswith(".yaml")}
-
-
-SCENES = _scene_files()
+SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
 
 
 @dataclass
@@ -65,7 +59,8 @@ class DepthNoiseConfig:
 class BlockWorldScenario:
     """What to simulate: an action variant, its scene, the camera and the front-end.
 
-    ``directives`` is a model-directives file relative to the repository; ``camera`` is
+    ``directives`` is a model-directives file relative to the repository (the table);
+    ``camera`` is
     Drake's own ``CameraConfig`` (the ESEC's left/right/front/back are its axes);
     ``perception`` is "camera" (render depth + labels, segment) or "oracle" (boxes from
     SceneGraph geometry, no rendering).
@@ -73,7 +68,7 @@ class BlockWorldScenario:
 
     action: str = "hide"
     variant: int = 0
-    directives: str = "models/block_world/hide.dmd.yaml"
+    directives: str = "models/block_world/table.dmd.yaml"
     perception: str = "camera"
     camera: CameraConfig = field(default_factory=CameraConfig)
     noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
@@ -99,6 +94,37 @@ class BlockWorld:
     meshcat: "Meshcat | None"
     visualizer: "MeshcatVisualizer | None"
     sensor: "RgbdSensor | None"
+
+
+def _plate(name: str, size, centre, rgba) -> str:
+    geometry = f"<geometry><box><size>{size[0]:.6f} {size[1]:.6f} {size[2]:.6f}</size></box></geometry>"
+    pose = f"<pose>{centre[0]:.6f} {centre[1]:.6f} {centre[2]:.6f} 0 0 0</pose>"
+    colour = " ".join(f"{c:g}" for c in rgba)
+    return (f'<visual name="{name}_visual">{pose}{geometry}<material><diffuse>{colour}</diffuse>'
+            f'</material></visual><collision name="{name}_collision">{pose}{geometry}</collision>')
+
+
+def block_sdf(obj) -> str:
+    """SDFormat for one block-world object: a solid box, an open-bottom cover or an
+    open-top container (walls ``WALL`` thick), its body origin at its box centre."""
+    sx, sy, sz = obj.size
+    w = WALL
+    if obj.shape == BOX:
+        plates = [("body", obj.size, (0, 0, 0))]
+    elif obj.shape in (COVER, CONTAINER):
+        lid_z = 0.5 * sz - 0.5 * w if obj.shape == COVER else -0.5 * sz + 0.5 * w
+        wall_z = -0.5 * w if obj.shape == COVER else 0.5 * w
+        plates = [("lid" if obj.shape == COVER else "floor", (sx, sy, w), (0, 0, lid_z)),
+                  ("wall_xneg", (w, sy, sz - w), (-0.5 * sx + 0.5 * w, 0, wall_z)),
+                  ("wall_xpos", (w, sy, sz - w), (0.5 * sx - 0.5 * w, 0, wall_z)),
+                  ("wall_yneg", (sx - 2 * w, w, sz - w), (0, -0.5 * sy + 0.5 * w, wall_z)),
+                  ("wall_ypos", (sx - 2 * w, w, sz - w), (0, 0.5 * sy - 0.5 * w, wall_z))]
+    else:
+        raise ValueError(f"{obj.name}: unknown shape {obj.shape!r}")
+    body = "".join(_plate(n, s, c, obj.colour) for n, s, c in plates)
+    return (f'<?xml version="1.0"?><sdf version="1.7"><model name="{obj.name}">'
+            f'<link name="{obj.name}"><inertial><mass>0.1</mass></inertial>{body}</link>'
+            f'</model></sdf>')
 
 
 def camera_view(X_WC) -> View:
@@ -127,12 +153,16 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
     parser = Parser(plant)
     parser.package_map().PopulateFromFolder(MODELS)
     ProcessModelDirectives(LoadModelDirectives(os.path.join(REPO, scenario.directives)), plant, parser)
+    for obj in action.objects:
+        if obj.kind != "ground":
+            parser.AddModelsFromString(block_sdf(obj), "sdf")
     plant.Finalize()
 
     bodies = {o.name: plant.GetBodyByName(o.name) for o in action.objects if o.kind != "ground"}
-    script = builder.AddNamedSystem("scripted_motion", ScriptedMotion(plant, action.choreography, bodies))
+    script = builder.AddNamedSystem("scripted_motion",
+                                    ScriptedMotion(plant, action.choreography, bodies, action.names))
     to_pose = builder.AddNamedSystem("to_geometry_pose", MultibodyPositionToGeometryPose(plant))
-    builder.Connect(script.get_output_port(), to_pose.get_input_port())
+    builder.Connect(script.GetOutputPort("positions"), to_pose.get_input_port())
     builder.Connect(to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id()))
 
     config = scenario.camera
@@ -162,6 +192,7 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
             camera=(depth_camera.core().intrinsics(), X_WC),
             enclosure_tolerance=scenario.relations.touch_tolerance, frame_rate=frame_rate))
         builder.Connect(scene_graph.get_query_output_port(), perception.GetInputPort("query_object"))
+    builder.Connect(script.GetOutputPort("destroyed"), perception.GetInputPort("destroyed"))
     chain = add_esec_chain(builder, perception.GetOutputPort("observations"), action.names,
                            action.kinds, view, scenario.relations, frame_rate)
 
@@ -231,8 +262,10 @@ def write_diagram_svg(diagram, path: str) -> str:
 def simulate_scene(name: str, variant: int = 0, perception: str = "camera",
                    record: str | None = None, svg: str | None = None,
                    progress=None, **overrides) -> SceneRun:
-    """Load scene ``name`` (sequences/scenes/NAME.yaml), build, simulate."""
-    scenario = load_scenario(SCENES[name], variant=variant, perception=perception, **overrides)
+    """Simulate action ``name`` in the block-world scenario (sequences/scenes/
+    block_world.yaml), with keyword overrides of its fields (e.g. ``noise=``)."""
+    scenario = load_scenario(SCENARIO, action=name, variant=variant, perception=perception,
+                             **overrides)
     meshcat = Meshcat() if record else None
     world = build_block_world(scenario, meshcat)
     start = time.perf_counter()

@@ -52,8 +52,8 @@ def bench_tracks(repeats: int) -> dict:
 
 def bench_scene(perception: str, width: int, height: int, seconds: float, repeats: int) -> dict:
     from pydrake.systems.analysis import Simulator
-    from diagrams.block_world import SCENES, build_block_world, load_scenario
-    scenario = load_scenario(SCENES["hide"], perception=perception)
+    from diagrams.block_world import SCENARIO, build_block_world, load_scenario
+    scenario = load_scenario(SCENARIO, perception=perception)
     camera = copy.copy(scenario.camera)
     camera.width, camera.height = width, height
     scenario.camera = camera

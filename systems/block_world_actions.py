@@ -17,15 +17,22 @@ from systems.port_types import GROUND, HAND, OBJECT
 TABLE_SIZE = (0.60, 0.50, 0.04)  # the table top is the plane z = 0
 
 
+BOX, COVER, CONTAINER = "box", "cover", "container"   # solid, open-bottom, open-top
+WALL = 0.006  # m, wall thickness of covers and containers
+
+
 @dataclass(frozen=True)
 class SceneObject:
-    """One block of the block world: ``name`` is also its model and body name in the
-    scene's directives; ``size`` is its box extent in metres (for the open-bottom cover,
-    the outer extent). tests/test_hide_scene.py checks the sizes against the models."""
+    """One block of the block world: ``name`` is also its model and body name;
+    ``size`` is its outer box extent in metres; ``shape`` is a solid box, an open-bottom
+    cover or an open-top container (walls ``WALL`` thick); ``colour`` is RGBA. The table
+    (kind ground) comes from models/block_world/table.sdf."""
 
     name: str
     kind: str
     size: tuple[float, float, float]
+    colour: tuple[float, float, float, float] = (0.6, 0.6, 0.6, 1.0)
+    shape: str = BOX
 
 
 @dataclass(frozen=True)
@@ -50,6 +57,7 @@ class BlockWorldAction:
         return self.choreography.end
 
 
+RED, GREEN, YELLOW, BLUE = (0.85, 0.1, 0.1, 1), (0.2, 0.7, 0.3, 1), (0.95, 0.8, 0.1, 1), (0.2, 0.35, 0.85, 1)
 HAND_SIZE = (0.05, 0.05, 0.05)
 COVER_SIZE = (0.07, 0.07, 0.10)   # open-bottom: walls 6 mm, inner 58 mm
 BLOCK_SIZE = (0.04, 0.04, 0.04)
@@ -118,11 +126,11 @@ def hide(variant: int = 0, timing: HideTiming = HideTiming()) -> BlockWorldActio
         Submovement(t_release, t_gone, (-LEAVE_RUN, 0.0, LEAVE_RISE)),
     ))
     objects = (
-        SceneObject("hand", HAND, HAND_SIZE),
+        SceneObject("hand", HAND, HAND_SIZE, RED),
         SceneObject("table", GROUND, TABLE_SIZE),
-        SceneObject("cover", OBJECT, COVER_SIZE),
-        SceneObject("block", OBJECT, BLOCK_SIZE),
-        SceneObject("distractor", OBJECT, DISTRACTOR_SIZE),
+        SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
+        SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW),
+        SceneObject("distractor", OBJECT, DISTRACTOR_SIZE, BLUE),
     )
     chor = Choreography(
         sizes={o.name: o.size for o in objects},

@@ -9,7 +9,7 @@ Positions are box centres in the world frame (metres, z up; the table top is z =
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,11 +22,12 @@ def min_jerk(s: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Submovement:
-    """One minimum-jerk displacement ``delta`` (m, world xyz) over [t0, t1] seconds."""
+    """One minimum-jerk displacement ``delta`` over [t0, t1] seconds: metres (world xyz)
+    for a position path, radians (a rotation vector) for a turn path."""
 
     t0: float
     t1: float
-    delta: tuple[float, float, float]
+    delta: tuple[float, ...]
 
     def __post_init__(self):
         if not self.t1 > self.t0:
@@ -43,7 +44,7 @@ class SubmovementPath:
     obstacle, a steady lowering that slows only at the landing).
     """
 
-    start: tuple[float, float, float]
+    start: tuple[float, ...]
     moves: tuple[Submovement, ...]
 
     def at(self, t: float) -> np.ndarray:
@@ -53,9 +54,25 @@ class SubmovementPath:
         return p
 
 
+def rotation_matrix(rotation_vector) -> np.ndarray:
+    """Rodrigues: the rotation by |v| radians about v."""
+    v = np.asarray(rotation_vector, dtype=float)
+    angle = np.linalg.norm(v)
+    if angle < 1e-12:
+        return np.eye(3)
+    k = v / angle
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+# Where an object waits while it does not exist (a piece before its split) or after it
+# has been destroyed: far behind and below the cameras, out of every view.
+PARKED = np.array([0.0, -20.0, -5.0])
+
+
 @dataclass(frozen=True)
 class Grasp:
-    """``obj`` moves with ``hand`` from ``t_grasp`` to ``t_release`` (rigid offset)."""
+    """``obj`` moves rigidly with the hand from ``t_grasp`` to ``t_release``."""
 
     obj: str
     t_grasp: float
@@ -63,12 +80,24 @@ class Grasp:
 
 
 @dataclass(frozen=True)
+class Split:
+    """At ``t`` the object ``obj`` splits into ``pieces`` (which rest where ``rest`` says):
+    the original is destroyed (ESEC "X") and leaves the scene, the pieces appear."""
+
+    obj: str
+    t: float
+    pieces: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class Choreography:
-    """Where every scene object is at any time.
+    """Where every scene object is, and how it is turned, at any time.
 
     ``sizes`` are box extents (m) per object name; ``paths`` (``SubmovementPath``) move
-    the hand (and any object moved without the hand); ``rest`` is the initial centre of every other object;
-    ``grasps`` carry objects with the hand. ``end`` is the length of the script, s.
+    the hand (and any object moved without the hand); ``turns`` turn them (rotation
+    vector paths, radians; one fixed axis per object in practice); ``rest`` is the initial
+    centre of every other object; ``grasps`` carry objects with the hand; ``splits``
+    destroy objects into pieces. ``end`` is the length of the script, s.
     """
 
     sizes: dict
@@ -77,22 +106,40 @@ class Choreography:
     grasps: tuple
     hand: str
     end: float
+    turns: dict = field(default_factory=dict)
+    splits: tuple = ()
 
-    def centre(self, name: str, t: float) -> np.ndarray:
+    def pose(self, name: str, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(R_WO 3x3, p_WO) of object ``name`` at time t (p is its box centre)."""
+        for split in self.splits:
+            if (name == split.obj and t >= split.t) or (name in split.pieces and t < split.t):
+                return np.eye(3), PARKED.copy()
+        turn = self.turns.get(name)
+        R = rotation_matrix(turn.at(t)) if turn is not None else np.eye(3)
         if name in self.paths:
-            return self.paths[name].at(t)
-        pos = np.asarray(self.rest[name], dtype=float)
+            return R, self.paths[name].at(t)
+        p = np.asarray(self.rest[name], dtype=float)
         for g in self.grasps:
             if g.obj != name or t < g.t_grasp:
                 continue
-            offset = pos - self.centre(self.hand, g.t_grasp)
-            pos = self.centre(self.hand, min(t, g.t_release)) + offset
-        return pos
+            # X_WO(t) = X_WH(t) X_HO, with X_HO fixed at the grasp
+            R_h0, p_h0 = self.pose(self.hand, g.t_grasp)
+            R_h, p_h = self.pose(self.hand, min(t, g.t_release))
+            R_ho, p_ho = R_h0.T @ R, R_h0.T @ (p - p_h0)
+            R, p = R_h @ R_ho, p_h + R_h @ p_ho
+        return R, p
+
+    def centre(self, name: str, t: float) -> np.ndarray:
+        return self.pose(name, t)[1]
+
+    def destroyed(self, name: str, t: float) -> bool:
+        return any(name == s.obj and t >= s.t for s in self.splits)
 
     def boxes(self, names, t: float) -> np.ndarray:
-        """(n, 6) world AABBs of ``names`` at time t."""
+        """(n, 6) world AABBs of ``names`` at time t (of the turned boxes)."""
         out = np.empty((len(names), 6))
         for i, name in enumerate(names):
-            c, h = self.centre(name, t), 0.5 * np.asarray(self.sizes[name], dtype=float)
+            R, c = self.pose(name, t)
+            h = np.abs(R) @ (0.5 * np.asarray(self.sizes[name], dtype=float))
             out[i] = np.concatenate([c - h, c + h])
         return out

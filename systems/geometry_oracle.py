@@ -16,7 +16,8 @@ Visibility (the ground object is always visible):
   a bottomless cover resting on the table). Two boxes that each enclose the other (the same
   box within the tolerance) do not hide each other.
 
-Rows of objects not visible have NaN boxes. ``destroyed`` is always False. The frame index
+Rows of objects not visible have NaN boxes. ``destroyed`` comes from the optional
+``destroyed`` input (the scene's record of split objects). The frame index
 is ``round(t * frame_rate)``.
 """
 from __future__ import annotations
@@ -134,6 +135,9 @@ class GeometryOracle(LeafSystem):
 
         self._query_port = self.DeclareAbstractInputPort(
             "query_object", AbstractValue.Make(QueryObject()))
+        # Optional: which objects the scene has destroyed (split) -> ESEC "X"; a camera
+        # sees the shape change, the scene knows it. Unconnected: none.
+        self._destroyed_port = self.DeclareVectorInputPort("destroyed", len(self._names))
         self.DeclareAbstractOutputPort(
             "observations", lambda: AbstractValue.Make(self._EmptyObservations()),
             self._CalcObservations)
@@ -193,6 +197,11 @@ class GeometryOracle(LeafSystem):
         encloses[:, self._is_ground] = False
         return encloses.any(axis=1)
 
+    def _Destroyed(self, context) -> np.ndarray:
+        if not self._destroyed_port.HasValue(context):
+            return np.zeros(len(self._names), dtype=bool)
+        return np.asarray(self._destroyed_port.Eval(context)) > 0.5
+
     def _CalcObservations(self, context, output):
         query_object = self._query_port.Eval(context)
         boxes = self._CalcBoxes(query_object)
@@ -204,4 +213,4 @@ class GeometryOracle(LeafSystem):
         output.set_value(ObjectObservations(
             t=t, frame=int(round(t * self._frame_rate)), names=self._names,
             kinds=self._kinds, boxes=boxes, visible=visible,
-            destroyed=np.zeros(n, dtype=bool), clouds=None))
+            destroyed=self._Destroyed(context), clouds=None))

@@ -11,7 +11,8 @@ convention, +z forward, +x right, +y down): pass the same pose the RgbdSensor wa
 with (for a sensor on a moving frame this front-end does not apply).
 
 Boxes only cover the surfaces the camera sees; an object with fewer than ``min_points``
-returning pixels is not visible (NaN box, empty cloud). ``destroyed`` is always False here.
+returning pixels is not visible (NaN box, empty cloud). ``destroyed`` comes from the optional
+``destroyed`` input (the scene's record of split objects).
 The output frame index is ``round(t * frame_rate)``; it also seeds the optional depth noise,
 so the output is a pure function of the input images and the time.
 """
@@ -81,6 +82,9 @@ class ObjectPerception(LeafSystem):
             "depth_image", AbstractValue.Make(ImageDepth32F()))
         self._label_port = self.DeclareAbstractInputPort(
             "label_image", AbstractValue.Make(ImageLabel16I()))
+        # Optional: which objects the scene has destroyed (split) -> ESEC "X"; a camera
+        # sees the shape change, the scene knows it. Unconnected: none.
+        self._destroyed_port = self.DeclareVectorInputPort("destroyed", len(self._names))
         self.DeclareAbstractOutputPort(
             "observations", lambda: AbstractValue.Make(self._EmptyObservations()),
             self._CalcObservations)
@@ -101,6 +105,11 @@ class ObjectPerception(LeafSystem):
             boxes=np.full((n, 6), np.nan), visible=np.zeros(n, dtype=bool),
             destroyed=np.zeros(n, dtype=bool), clouds=tuple(np.empty((0, 3)) for _ in range(n)))
 
+    def _Destroyed(self, context) -> np.ndarray:
+        if not self._destroyed_port.HasValue(context):
+            return np.zeros(len(self._names), dtype=bool)
+        return np.asarray(self._destroyed_port.Eval(context)) > 0.5
+
     def _CalcObservations(self, context, output):
         depth = self._depth_port.Eval(context)
         label = self._label_port.Eval(context)
@@ -115,4 +124,4 @@ class ObjectPerception(LeafSystem):
         n = len(self._names)
         output.set_value(ObjectObservations(
             t=t, frame=frame, names=self._names, kinds=self._kinds, boxes=boxes,
-            visible=visible, destroyed=np.zeros(n, dtype=bool), clouds=clouds))
+            visible=visible, destroyed=self._Destroyed(context), clouds=clouds))

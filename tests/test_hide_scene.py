@@ -9,7 +9,7 @@ import os
 
 import pytest
 
-from diagrams.block_world import SCENES, simulate_scene
+from diagrams.block_world import SCENARIO, simulate_scene
 from systems.block_world_actions import hide
 
 REFERENCE = os.path.join(os.path.dirname(__file__), "..", "reference", "figure1_hide_esec.json")
@@ -94,7 +94,7 @@ def test_oracle_boxes_match_the_script(tmp_path):
     import numpy as np
     from pydrake.systems.analysis import Simulator
     from diagrams.block_world import build_block_world, load_scenario
-    world = build_block_world(load_scenario(SCENES["hide"], perception="oracle"))
+    world = build_block_world(load_scenario(SCENARIO, perception="oracle"))
     sim = Simulator(world.diagram)
     sim.Initialize()
     rel = world.chain.relations

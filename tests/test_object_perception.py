@@ -107,7 +107,7 @@ def test_ports_and_empty_default():
     system = ObjectPerception(("g", "a"), ("ground", "object"), {1: 1},
                               CameraInfo(32, 24, 0.8), RigidTransform())
     assert [system.get_input_port(i).get_name() for i in range(system.num_input_ports())] == [
-        "depth_image", "label_image"]
+        "depth_image", "label_image", "destroyed"]
     assert system.get_output_port(0).get_name() == "observations"
     context = system.CreateDefaultContext()
     depth, label = ImageDepth32F(32, 24), ImageLabel16I(32, 24)
@@ -118,6 +118,8 @@ def test_ports_and_empty_default():
     obs = system.GetOutputPort("observations").Eval(context)
     assert obs.t == 0.5 and obs.frame == 15 and not obs.visible.any()
     assert np.isnan(obs.boxes).all() and not obs.destroyed.any()
+    system.GetInputPort("destroyed").FixValue(context, [0.0, 1.0])   # the scene split "a"
+    assert list(system.GetOutputPort("observations").Eval(context).destroyed) == [False, True]
     with pytest.raises(ValueError, match="kinds"):
         ObjectPerception(("a",), ("thing",), {}, CameraInfo(32, 24, 0.8), RigidTransform())
 

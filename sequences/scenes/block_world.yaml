@@ -1,8 +1,9 @@
-# The block-world Hide of the paper's Figure 1: one camera in front of the table, low
-# enough (27 degrees down) to see under the cover's rim until it is nearly down.
+# The block world of the paper's VR study: the table, one camera in front of it, low
+# enough (27 degrees down) to see under a cover's rim until it is nearly down. The action
+# (and variant) is chosen on the command line: every block-world action uses this scene.
 action: hide
 variant: 0
-directives: models/block_world/hide.dmd.yaml
+directives: models/block_world/table.dmd.yaml
 perception: camera
 camera:
   name: front
