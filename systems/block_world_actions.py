@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from systems.choreography import Choreography, Grasp, Submovement, SubmovementPath
+from systems.choreography import Choreography, Grasp, Split, Submovement, SubmovementPath
 from systems.port_types import GROUND, HAND, OBJECT
 
 TABLE_SIZE = (0.60, 0.50, 0.04)  # the table top is the plane z = 0
@@ -144,4 +144,342 @@ def hide(variant: int = 0, timing: HideTiming = HideTiming()) -> BlockWorldActio
     return BlockWorldAction("hide", variant, objects, chor)
 
 
-ACTIONS = {"hide": hide}
+# --- the other nine actions, built phase by phase ------------------------------------
+
+PURPLE, ORANGE, GREY, BROWN = (0.55, 0.3, 0.75, 1), (0.95, 0.55, 0.15, 1), (0.55, 0.55, 0.6, 1), (0.6, 0.4, 0.25, 1)
+APPROACH_FROM = np.array([-0.30, -0.10, 0.34])  # where the hand comes from, off view
+LEAVE = np.array([-0.40, 0.0, 0.24])           # and where it goes, diagonally up and away
+LEAVE_SECONDS = 3.0
+
+
+class HandScript:
+    """The hand's motion written phase by phase: a time cursor, submovements, grasps.
+
+    Seconds are nominal; a variant's ``speed`` divides them. ``move`` starts at the
+    cursor (or ``start`` seconds, nominal, before it: overlapping submovements blend into
+    one motion) and moves the cursor to its end; ``hold`` waits, grasping or releasing an
+    object halfway through (the fingers close / open).
+    """
+
+    def __init__(self, start, speed: float):
+        self.start = np.asarray(start, dtype=float)
+        self.pos = self.start.copy()
+        self.speed = speed
+        self.t = 0.0
+        self.moves, self.turns, self.grasps = [], [], []
+        self._held = None
+
+    def move(self, delta, seconds: float, overlap: float = 0.0):
+        t0 = max(0.0, self.t - overlap / self.speed)
+        t1 = t0 + seconds / self.speed
+        self.moves.append(Submovement(t0, t1, tuple(float(d) for d in delta)))
+        self.pos = self.pos + np.asarray(delta, dtype=float)
+        self.t = max(self.t, t1)
+        return t0, t1
+
+    def move_to(self, target, seconds: float, overlap: float = 0.0):
+        return self.move(np.asarray(target, dtype=float) - self.pos, seconds, overlap)
+
+    def turn(self, rotation_vector, seconds: float, overlap: float = 0.0):
+        """Turn the hand (and what it holds) about its centre while the cursor runs."""
+        t0 = max(0.0, self.t - overlap / self.speed)
+        t1 = t0 + seconds / self.speed
+        self.turns.append(Submovement(t0, t1, tuple(float(r) for r in rotation_vector)))
+        self.t = max(self.t, t1)
+
+    def hold(self, seconds: float, grasp: str | None = None, release: str | None = None):
+        mid = self.t + 0.5 * seconds / self.speed
+        if grasp:
+            self._held = (grasp, mid)
+        if release:
+            obj, t_grasp = self._held
+            self.grasps.append(Grasp(obj, t_grasp, mid))
+            self._held = None
+        self.t += seconds / self.speed
+
+    def choreography(self, objects, rest: dict, splits=()) -> Choreography:
+        paths = {"hand": SubmovementPath(tuple(self.start), tuple(self.moves))}
+        turns = {"hand": SubmovementPath((0.0, 0.0, 0.0), tuple(self.turns))} if self.turns else {}
+        rest = {"table": (0.0, 0.0, -0.5 * TABLE_SIZE[2]), **rest}
+        return Choreography({o.name: o.size for o in objects}, rest, paths, tuple(self.grasps),
+                            "hand", self.t + 0.5 / self.speed, turns, tuple(splits))
+
+
+class Variation:
+    """A variant's seeded perturbations (variant 0 is the nominal demonstration)."""
+
+    def __init__(self, action: str, variant: int):
+        self.rng = np.random.default_rng([sum(map(ord, action)), variant])
+        self.nominal = variant == 0
+        self.speed = 1.0 + self.jitter(0.12)
+        self.side = 1.0 if self.nominal or self.rng.random() < 0.5 else -1.0   # approach side
+
+    def jitter(self, size: float) -> float:
+        return 0.0 if self.nominal else float(self.rng.uniform(-size, size))
+
+    def scale(self, size, spread: float = 0.08):
+        """Horizontal extents scaled by up to +-spread (heights are kept: grips rely on them)."""
+        return (size[0] * (1 + self.jitter(spread)), size[1] * (1 + self.jitter(spread)), size[2])
+
+    def distractors(self, keep_out_y: float = 0.12):
+        """0-3 blocks (1 in the nominal variant) in the back strip of the table, never touched."""
+        count = 1 if self.nominal else int(self.rng.integers(0, 4))
+        out = []
+        for k in range(count):
+            size = (0.04 + self.jitter(0.01), 0.04 + self.jitter(0.01), 0.05 + self.jitter(0.015))
+            centre = (-0.22 + 0.15 * k + self.jitter(0.02), keep_out_y + 0.07 + self.jitter(0.01), 0.5 * size[2])
+            out.append((SceneObject(f"distractor_{k + 1}", OBJECT, size, BLUE), centre))
+        return out
+
+
+def _mirrored(chor: Choreography, side: float) -> Choreography:
+    """The same demonstration mirrored left-right (x -> -x) when the hand comes from the right."""
+    if side > 0:
+        return chor
+    flip = np.array([-1.0, 1.0, 1.0])
+    axial = np.array([1.0, -1.0, -1.0])   # a rotation vector is axial: v -> -M v
+    move = lambda p, f: SubmovementPath(tuple(np.asarray(p.start) * f),
+                                        tuple(Submovement(m.t0, m.t1, tuple(np.asarray(m.delta) * f))
+                                              for m in p.moves))
+    return Choreography(chor.sizes, {k: tuple(np.asarray(v) * flip) for k, v in chor.rest.items()},
+                        {k: move(p, flip) for k, p in chor.paths.items()}, chor.grasps, chor.hand,
+                        chor.end, {k: move(p, axial) for k, p in chor.turns.items()}, chor.splits)
+
+
+def _side_grasp(obj_centre, obj_size, hand_bottom: float, y_offset: float = -0.01):
+    """Hand centre beside the -x face of an object, its bottom ``hand_bottom`` above the table."""
+    hx, _, hz = (0.5 * s for s in HAND_SIZE)
+    return np.array([obj_centre[0] - 0.5 * obj_size[0] - hx, obj_centre[1] + y_offset, hand_bottom + hz])
+
+
+def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) -> BlockWorldAction:
+    extra = v.distractors()
+    objects = tuple(objects) + tuple(o for o, _ in extra)
+    rest = {**rest, **{o.name: c for o, c in extra}}
+    chor = _mirrored(script.choreography(objects, rest, splits), v.side)
+    return BlockWorldAction(name, v.variant if hasattr(v, "variant") else 0, objects, chor)
+
+
+def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6)):
+    """Lift by ``lift``, travel ``delta_xy`` and come down by ``lower`` in one arc."""
+    rise, travel, fall = seconds
+    t0, _ = script.move((0.0, 0.0, lift), rise)
+    script.t = t0
+    script.move((*delta_xy, 0.0), travel)
+    script.move((0.0, 0.0, -lower), fall, overlap=0.3)
+
+
+def _hand(): return SceneObject("hand", HAND, HAND_SIZE, RED)
+def _table(): return SceneObject("table", GROUND, TABLE_SIZE)
+
+
+def take_down(variant: int = 0) -> BlockWorldAction:
+    """Take down: a block resting on a larger one is lifted off and set on the table."""
+    v = Variation("take_down", variant)
+    base_size = v.scale((0.07, 0.07, 0.04))
+    top_size = v.scale((0.04, 0.04, 0.04))
+    base = np.array([0.02 + v.jitter(0.03), v.jitter(0.02), 0.5 * base_size[2]])
+    top = base + np.array([0.0, 0.0, 0.5 * (base_size[2] + top_size[2])])
+    grasp = _side_grasp(top, top_size, base_size[2] + 0.015)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="top")
+    _carry(s, (-0.14 + v.jitter(0.02), 0.0), 0.03, 0.03 + base_size[2])
+    s.hold(1.2, release="top")
+    s.move(LEAVE, LEAVE_SECONDS)
+    objects = (_hand(), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
+               SceneObject("base", OBJECT, base_size, ORANGE))
+    return _action("take_down", v, s, objects, {"top": top, "base": base})
+
+
+def put_on_top(variant: int = 0) -> BlockWorldAction:
+    """Put on top: a block on the table is lifted and set on top of a larger one."""
+    v = Variation("put_on_top", variant)
+    block_size = v.scale((0.04, 0.04, 0.04))
+    base_size = v.scale((0.07, 0.07, 0.04))
+    block = np.array([-0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * block_size[2]])
+    base = np.array([0.08 + v.jitter(0.02), block[1] + v.jitter(0.005), 0.5 * base_size[2]])
+    grasp = _side_grasp(block, block_size, 0.015)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="block")
+    lift = base_size[2] + 0.025
+    _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
+    s.hold(1.2, release="block")
+    s.move(LEAVE, LEAVE_SECONDS)
+    objects = (_hand(), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
+               SceneObject("base", OBJECT, base_size, ORANGE))
+    return _action("put_on_top", v, s, objects, {"block": block, "base": base})
+
+
+def shake(variant: int = 0) -> BlockWorldAction:
+    """Shake: a block is lifted, shaken up and down in the air and put back."""
+    v = Variation("shake", variant)
+    size = v.scale((0.045, 0.045, 0.045))
+    block = np.array([0.0 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
+    grasp = _side_grasp(block, size, 0.015)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="block")
+    s.move((0.0, 0.0, 0.06), 1.3)
+    amplitude = 0.04 + v.jitter(0.004)
+    # one slow, deliberate shake: each stroke outlasts the chain's 0.5 s (with the DSR
+    # window's 1/3 s), so the ESEC sees it move down and up
+    s.move((0.0, 0.0, -amplitude), 1.5)
+    s.move((0.0, 0.0, amplitude), 1.5)
+    s.move((0.0, 0.0, -0.06), 1.4)
+    s.hold(1.2, release="block")
+    s.move(LEAVE, LEAVE_SECONDS)
+    objects = (_hand(), _table(), SceneObject("block", OBJECT, size, PURPLE))
+    return _action("shake", v, s, objects, {"block": block})
+
+
+def lay(variant: int = 0) -> BlockWorldAction:
+    """Lay: a tall standing block is lifted, turned a quarter turn and laid down."""
+    v = Variation("lay", variant)
+    size = v.scale((0.04, 0.04, 0.10))
+    block = np.array([-0.04 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
+    grasp = _side_grasp(block, size, 0.05)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="block")
+    s.move((0.0, 0.0, 0.02), 1.0)
+    # turn about y: the block's top swings to +x and the hand comes over it; meanwhile
+    # the hand moves so that the block lands lying, its centre 2 cm (half its width) up
+    t_turn = s.t
+    s.turn((0.0, 0.5 * np.pi, 0.0), 2.2)
+    s.t = t_turn
+    r = block[2] + 0.02 - grasp[2]                    # block centre relative to the hand
+    lying_centre_z = 0.5 * size[0]
+    # rotating (0, 0, r) about the hand by +90 deg about y moves the block centre by (r, 0, -r)
+    s.move((0.0, 0.0, lying_centre_z - (block[2] + 0.02) + r), 2.2)
+    s.hold(1.2, release="block")
+    s.move(LEAVE, LEAVE_SECONDS)
+    objects = (_hand(), _table(), SceneObject("block", OBJECT, size, GREEN))
+    return _action("lay", v, s, objects, {"block": block})
+
+
+def push(variant: int = 0) -> BlockWorldAction:
+    """Push: the hand touches a block from the side and slides it along the table."""
+    v = Variation("push", variant)
+    size = v.scale((0.05, 0.05, 0.05))
+    block = np.array([-0.06 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
+    grasp = _side_grasp(block, size, 0.015)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.0, grasp="block")
+    s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 2.5)
+    s.hold(1.0, release="block")
+    s.move((-0.03, 0.0, 0.0), 0.8)
+    s.move(LEAVE, LEAVE_SECONDS, overlap=0.3)
+    objects = (_hand(), _table(), SceneObject("block", OBJECT, size, ORANGE))
+    return _action("push", v, s, objects, {"block": block})
+
+
+def uncover(variant: int = 0) -> BlockWorldAction:
+    """Uncover: a cover resting over a block is lifted off and set down beside it."""
+    v = Variation("uncover", variant)
+    block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
+    cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])
+    grasp = _side_grasp(cover, COVER_SIZE, 0.02)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="cover")
+    # straight up first, steadily and slowly through the first 6 cm, where the cover is
+    # still seen over the block (touching it)
+    s.move((0.0, 0.0, 0.07), 3.0)
+    s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, overlap=0.2)
+    s.move((0.0, 0.0, -0.07), 1.8, overlap=0.3)
+    s.hold(1.2, release="cover")
+    s.move(LEAVE, LEAVE_SECONDS)
+    objects = (_hand(), _table(), SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
+               SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW))
+    return _action("uncover", v, s, objects, {"cover": cover, "block": block})
+
+
+KNIFE_SIZE = (0.015, 0.10, 0.03)
+BREAD_SIZE = (0.06, 0.05, 0.04)
+
+
+def _knife_and_bread(v: Variation):
+    knife = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * KNIFE_SIZE[2]])
+    bread = np.array([0.06 + v.jitter(0.02), knife[1] + v.jitter(0.005), 0.5 * BREAD_SIZE[2]])
+    half = (0.5 * BREAD_SIZE[0] - 0.5 * KNIFE_SIZE[0], BREAD_SIZE[1], BREAD_SIZE[2])
+    pieces = {"piece_1": bread + np.array([-0.5 * (half[0] + KNIFE_SIZE[0]), 0, 0]),
+              "piece_2": bread + np.array([0.5 * (half[0] + KNIFE_SIZE[0]), 0, 0])}
+    objects = (SceneObject("knife", OBJECT, KNIFE_SIZE, GREY),
+               SceneObject("bread", OBJECT, BREAD_SIZE, BROWN),
+               SceneObject("piece_1", OBJECT, half, BROWN), SceneObject("piece_2", OBJECT, half, BROWN))
+    return knife, bread, pieces, objects
+
+
+def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
+    """Shared by cut and chop: take the knife, split the bread, put the knife down."""
+    v = Variation(name, variant)
+    knife, bread, pieces, objects = _knife_and_bread(v)
+    grasp = _side_grasp(knife, KNIFE_SIZE, 0.015)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="knife")
+    on_bread = BREAD_SIZE[2]                       # knife bottom on the bread's top
+    if name == "cut":
+        _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.02, 0.02)
+        s.move((0.0, 0.04, 0.0), 1.3)              # saw back and forth along the blade,
+        s.move((0.0, -0.04, 0.0), 1.3)             # each stroke long enough to be seen
+        t_split = s.t
+        s.hold(1.3)
+    else:
+        _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.035, 0.0)
+        t0, t1 = s.move((0.0, 0.0, -0.035), 0.3)    # one fast stroke down
+        t_split = t1 - 0.02 / s.speed
+        s.hold(1.3)
+    # lift the knife off the pieces, move it aside and lay it down
+    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.5, 1.5))
+    s.hold(1.2, release="knife")
+    s.move(LEAVE, LEAVE_SECONDS)
+    rest = {"knife": knife, "bread": bread, **pieces}
+    return _action(name, v, s, (_hand(), _table()) + objects, rest,
+                   splits=(Split("bread", t_split, tuple(pieces)),))
+
+
+def cut(variant: int = 0) -> BlockWorldAction:
+    """Cut: a thin knife block saws back and forth on a block until it splits in two."""
+    return _cut_or_chop("cut", variant)
+
+
+def chop(variant: int = 0) -> BlockWorldAction:
+    """Chop: the knife comes down on the block in one stroke and splits it."""
+    return _cut_or_chop("chop", variant)
+
+
+STIR_RADIUS = 0.022
+
+
+def stir(variant: int = 0) -> BlockWorldAction:
+    """Stir: a stick is put into an open container, circled inside it and taken out."""
+    v = Variation("stir", variant)
+    stick_size = (0.015, 0.015, 0.12)
+    bowl_size = v.scale((0.09, 0.09, 0.035))
+    stick = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * stick_size[2]])
+    bowl = np.array([0.06 + v.jitter(0.02), stick[1] + v.jitter(0.005), 0.5 * bowl_size[2]])
+    grasp = _side_grasp(stick, stick_size, 0.038)
+    s = HandScript(grasp + APPROACH_FROM, v.speed)
+    s.move_to(grasp, 3.0)
+    s.hold(1.2, grasp="stick")
+    inside = 0.012                                  # stick bottom above the table, in the bowl
+    lift = bowl_size[2] + 0.015
+    _carry(s, (bowl[0] + STIR_RADIUS - stick[0], bowl[1] - stick[1]), lift, lift - inside)
+    for a0 in np.arange(4) * 0.5 * np.pi:           # one slow circle about the bowl's
+        a1 = a0 + 0.5 * np.pi                       # centre, a quarter at a time
+        s.move(STIR_RADIUS * np.array([np.cos(a1) - np.cos(a0), np.sin(a1) - np.sin(a0), 0.0]), 1.0)
+    _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.2, 1.5, 1.5))
+    s.hold(1.2, release="stick")
+    s.move(LEAVE, LEAVE_SECONDS)
+    objects = (_hand(), _table(), SceneObject("stick", OBJECT, stick_size, GREY),
+               SceneObject("bowl", OBJECT, bowl_size, ORANGE, CONTAINER))
+    return _action("stir", v, s, objects, {"stick": stick, "bowl": bowl})
+
+
+ACTIONS = {"hide": hide, "cut": cut, "chop": chop, "take_down": take_down,
+           "put_on_top": put_on_top, "shake": shake, "lay": lay, "push": push,
+           "uncover": uncover, "stir": stir}

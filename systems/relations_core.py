@@ -11,7 +11,7 @@ Decisions where the paper is silent or garbled (each is tested in tests/test_rel
   query. A box whose footprint (its extent across the two horizontal view axes) lies
   within another's and whose vertical gap to it is within the tolerance also touches:
   the paper's "covering is touching when the cup encloses the object", which a camera
-  cannot see as point contact (the ground takes no part in this). Without clouds (tracks files, the geometry oracle) the
+  cannot see as point contact (between objects: not the ground, not the hand). Without clouds (tracks files, the geometry oracle) the
   box gap alone decides.
 * SSR. The paper's exception conditions ("xmin > xmax and xmax < xmin") can never hold
   as written; we read them as "the boxes do not overlap along that axis". Every
@@ -101,7 +101,9 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
     both = visible[:, None] & visible[None, :]
     np.fill_diagonal(both, False)
     within = footprint_within(b, tol)
-    covering = np.array([k != "ground" for k in kinds])  # the ground encloses nothing
+    # the ground encloses nothing; the hand touches by contact only (a hand hovering over
+    # a bowl does not touch it)
+    covering = np.array([k == "object" for k in kinds])
     enclosed = ((within | within.T) & (gaps <= params.enclosure_gap) & both
                 & covering[:, None] & covering[None, :])
     near = (gaps <= tol) & both
