@@ -444,8 +444,8 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
       1. the number of wrong predictions on the training chains,
       2. the number of chains left "unknown",
       3. the mean relative prediction column, (column + 1) / columns (unknown = 1),
-      4. minus the margin high - low (the widest margin that keeps 1-3),
-      5. minus high (then the higher pair).
+      4. then, among the pairs equal on 1-3, the one nearest their centre (mean high,
+         mean low), so that a new variant has room on both sides of both thresholds.
     The outcome is kept in ``meta["calibration"]`` (errors, unknown, mean relative
     column, grid, leave-one-out), with the seed, templates_per_class and the training
     counts, merged over the caller's ``meta``.
@@ -462,11 +462,17 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     wrong, unknown, position = _grid_outcomes(_loo_curves(probe, training, chosen), highs, lows)
     hh, ll = np.meshgrid(highs, lows, indexing="ij")
     valid = ll < hh
-    keys = [(-hh)[valid], -(hh - ll)[valid], np.round(position[valid], 12),
-            unknown[valid], wrong[valid]]
     if not valid.any():
         raise ValueError("highs/lows: the grid has no pair with low < high")
-    best = np.lexsort(keys)[0]  # the last key is the primary one
+    # 1-3 lexicographically; among the pairs that do equally well, the one nearest their
+    # centre, so that a new variant has room on both sides of both thresholds
+    score = np.stack([wrong[valid], unknown[valid], np.round(position[valid], 12)], axis=1)
+    order = np.lexsort(score.T[::-1])
+    optimal = np.all(score == score[order[0]], axis=1)
+    h_opt, l_opt = hh[valid][optimal], ll[valid][optimal]
+    centre = np.array([h_opt.mean(), l_opt.mean()])
+    distance = np.hypot(hh[valid] - centre[0], ll[valid] - centre[1])
+    best = int(np.flatnonzero(optimal)[np.argmin(distance[optimal])])
     h, l = float(hh[valid][best]), float(ll[valid][best])
     info = dict(meta or {})
     info.update({
@@ -474,7 +480,7 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
         "training": {name: len(chains) for name, chains in training.items()},
         "templates_chosen": {name: chosen[name] for name in training},
         "calibration": {"rule": "leave-one-out grid search: min errors, min unknown, "
-                                "earliest mean relative column, max high-low",
+                                "earliest mean relative column, centre of the optimal pairs",
                         "errors": int(wrong[valid][best]),
                         "unknown": int(unknown[valid][best]),
                         "mean_relative_column": float(position[valid][best]),
