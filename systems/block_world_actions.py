@@ -325,8 +325,11 @@ def shake(variant: int = 0) -> BlockWorldAction:
     amplitude = 0.04 + v.jitter(0.004)
     # one slow, deliberate shake: each stroke outlasts the chain's 0.5 s (with the DSR
     # window's 1/3 s), so the ESEC sees it move down and up
+    s.hold(0.8)                                  # brief pauses keep the strokes apart
     s.move((0.0, 0.0, -amplitude), 1.5)
+    s.hold(0.4)
     s.move((0.0, 0.0, amplitude), 1.5)
+    s.hold(0.4)
     s.move((0.0, 0.0, -0.06), 1.4)
     s.hold(1.2, release="block")
     s.move(LEAVE, LEAVE_SECONDS)

@@ -7,7 +7,14 @@ class the mean similarity (systems.similarity, the paper's measure) is taken, an
 action is *predicted* at the first column where one class is still high while every other
 class has dropped low:
 
-    best class mean >= high  and  every other class mean <= low      (percent)
+    best class mean >= high  and  every other class mean <= min(low, best - gap)   (percent)
+
+The library calibrates ``high`` and ``gap`` (``low`` left at 100): "dropped low" is read
+relative to the leading class. With prefix-averaged similarity a single distinguishing
+column moves a mean by only a few points (Hide and Stir differ in 2 of the 50 cells of
+their first five columns: 96 %), so an absolute "low" must either sit above such values,
+inviting errors elsewhere, or below them, predicting late; a gap to the leader does not.
+``calibrate(..., rule="absolute")`` gives the absolute form (``gap`` 0).
 
 The first decision stands: a prediction that later turns out wrong is not revised. A
 chain that never satisfies the rule stays "unknown" (``action is None``).
@@ -126,13 +133,15 @@ def _class_means(sims: np.ndarray, bounds: tuple, skip: int | None = None) -> np
     return np.array(out)
 
 
-def _decide(means: np.ndarray, high: float, low: float) -> int | None:
-    """Index of the predicted class, or None: the best mean >= high, all others <= low."""
+def _decide(means: np.ndarray, high: float, low: float, gap: float = 0.0) -> int | None:
+    """Index of the predicted class, or None: the best mean >= high, all others
+    <= min(low, best - gap)."""
     best = int(np.argmax(means))
     if means[best] < high - THRESHOLD_EPS:
         return None
     others = np.delete(means, best)
-    return best if np.all(others <= low + THRESHOLD_EPS) else None
+    ceiling = min(low, means[best] - gap)
+    return best if np.all(others <= ceiling + THRESHOLD_EPS) else None
 
 
 def _check_mode(mode: str) -> None:
@@ -166,6 +175,7 @@ class TemplateLibrary:
     high: float
     low: float
     meta: dict = field(default_factory=dict)
+    gap: float = 0.0
 
     def __post_init__(self):
         _check_mode(self.mode)
@@ -180,8 +190,10 @@ class TemplateLibrary:
             if any(not isinstance(e, Esec) or not e.columns for e in chains):
                 raise ValueError(f"templates[{name!r}]: every template must be an Esec "
                                  "with at least one column")
-        if not float(self.low) < float(self.high):
+        if not (float(self.low) < float(self.high) or float(self.gap) > 0):
             raise ValueError(f"high/low: need low < high, got high={self.high}, low={self.low}")
+        if not float(self.gap) >= 0:
+            raise ValueError(f"gap: need gap >= 0, got {self.gap}")
 
     @functools.cached_property
     def arrays(self) -> _Arrays:
@@ -202,7 +214,7 @@ class TemplateLibrary:
     # --- JSON
     def to_json(self) -> dict:
         return {"format": LIBRARY_FORMAT, "mode": self.mode, "high": float(self.high),
-                "low": float(self.low), "meta": self.meta,
+                "low": float(self.low), "gap": float(self.gap), "meta": self.meta,
                 "templates": {c: [e.to_json() for e in self.templates[c]] for c in self.classes}}
 
     def save(self, path) -> None:
@@ -225,6 +237,9 @@ class TemplateLibrary:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise bad(name, f"expected a number, got {v!r}")
             values[name] = float(v)
+        gap = data.get("gap", 0.0)
+        if isinstance(gap, bool) or not isinstance(gap, (int, float)) or not gap >= 0:
+            raise bad("gap", f"expected a number >= 0, got {gap!r}")
         meta = data.get("meta", {})
         if not isinstance(meta, dict):
             raise bad("meta", f"expected an object, got {type(meta).__name__}")
@@ -250,10 +265,10 @@ class TemplateLibrary:
                     raise bad(f"{where}[{i}]", msg) from None
                 parsed.append(e)
             templates[name] = tuple(parsed)
-        if values["low"] >= values["high"]:
+        if values["low"] >= values["high"] and not gap > 0:
             raise bad("low", f"need low < high, got low={values['low']}, high={values['high']}")
         return TemplateLibrary(data["mode"], tuple(templates), templates, values["high"],
-                               values["low"], meta)
+                               values["low"], meta, float(gap))
 
     @staticmethod
     def load(path) -> "TemplateLibrary":
@@ -348,7 +363,7 @@ def advance(library: TemplateLibrary, state: PredictState, esec: Esec) -> Predic
         compared += 1
         means = _class_means(_sims_from_sums(sums, compared), arr.bounds)
         sims_log.append({c: float(m) for c, m in zip(library.classes, means)})
-        best = _decide(means, library.high, library.low)
+        best = _decide(means, library.high, library.low, library.gap)
         if best is not None:
             decided = (library.classes[best], compared - 1, float(col.t))
             break
@@ -401,9 +416,10 @@ def _loo_curves(library: TemplateLibrary, training: dict, chosen: dict):
     return out
 
 
-def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray):
-    """For every (high, low) of the grid: wrong count, unknown count, mean relative
-    prediction column ((column + 1) / columns; an unknown chain counts 1)."""
+def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray, relative: bool = False):
+    """For every (high, low) of the grid -- (high, gap) when ``relative`` -- : wrong count,
+    unknown count, mean relative prediction column ((column + 1) / columns; an unknown
+    chain counts 1)."""
     n = len(curves)
     k_max = max(len(top) for *_, top, _, _ in curves)
     top = np.full((n, k_max), -np.inf)
@@ -416,7 +432,10 @@ def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray):
     wrong = np.zeros((len(highs), len(lows)), int)
     unknown = np.zeros_like(wrong)
     position = np.zeros((len(highs), len(lows)))
-    low_ok = other[None] <= lows[:, None, None] + THRESHOLD_EPS  # (n_low, n, k)
+    if relative:   # every other class at least ``gap`` below the best
+        low_ok = other[None] <= top[None] - lows[:, None, None] + THRESHOLD_EPS
+    else:
+        low_ok = other[None] <= lows[:, None, None] + THRESHOLD_EPS  # (n_low, n, k)
     for h, high in enumerate(highs):
         ok = low_ok & (top >= high - THRESHOLD_EPS)[None]
         any_ = ok.any(axis=2)
@@ -429,15 +448,18 @@ def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray):
 
 
 def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: int = 20,
-              seed: int = 0, meta: dict | None = None, highs=None, lows=None) -> TemplateLibrary:
+              seed: int = 0, meta: dict | None = None, highs=None, lows=None,
+              rule: str = "gap") -> TemplateLibrary:
     """Build a library from training chains and calibrate its thresholds.
 
     Templates: per class, ``templates_per_class`` chains drawn without replacement with
     ``numpy.random.default_rng(seed)`` (classes in the dict's order), or all of them if
     the class has fewer.
 
-    Thresholds: a grid search over ``highs`` (default 40, 41, ..., 100) and ``lows``
-    (default 0, 1, ..., 99; only pairs with low < high). Every training chain (template or
+    Thresholds (``rule="gap"``, the default): a grid search over ``highs`` (default 40,
+    41, ..., 100) and gaps (``lows``; default 0.5, 1.0, ..., 40); ``low`` is then 100.
+    With ``rule="absolute"``: over ``highs`` and ``lows`` (default 0, 1, ..., 99; only
+    pairs with low < high), gap 0. Every training chain (template or
     not) is predicted causally against the templates *excluding itself* (leave-one-out:
     a template never predicts itself; a class left without templates has no mean and
     cannot win). The pair chosen minimises, lexicographically:
@@ -457,11 +479,17 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     chosen = _choose_templates(training, templates_per_class, rng)
     templates = {name: tuple(training[name][i] for i in chosen[name]) for name in training}
     highs = np.arange(40.0, 101.0) if highs is None else np.asarray(highs, float)
-    lows = np.arange(0.0, 100.0) if lows is None else np.asarray(lows, float)
+    if rule not in ("gap", "absolute"):
+        raise ValueError(f"rule: expected 'gap' or 'absolute', got {rule!r}")
+    relative = rule == "gap"
+    if lows is None:
+        lows = np.arange(0.5, 40.01, 0.5) if relative else np.arange(0.0, 100.0)
+    lows = np.asarray(lows, float)
     probe = TemplateLibrary(mode, tuple(training), templates, 100.0, 0.0)
-    wrong, unknown, position = _grid_outcomes(_loo_curves(probe, training, chosen), highs, lows)
+    wrong, unknown, position = _grid_outcomes(_loo_curves(probe, training, chosen), highs,
+                                              lows, relative)
     hh, ll = np.meshgrid(highs, lows, indexing="ij")
-    valid = ll < hh
+    valid = (ll > 0) if relative else (ll < hh)
     if not valid.any():
         raise ValueError("highs/lows: the grid has no pair with low < high")
     # 1-3 lexicographically; among the pairs that do equally well, the one nearest their
@@ -487,6 +515,9 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
                         "highs": [float(highs.min()), float(highs.max()), len(highs)],
                         "lows": [float(lows.min()), float(lows.max()), len(lows)]},
     })
+    if relative:
+        info["calibration"]["rule"] = info["calibration"]["rule"].replace("grid search", "grid search (high, gap)")
+        return TemplateLibrary(mode, tuple(training), templates, h, 100.0, info, l)
     return TemplateLibrary(mode, tuple(training), templates, h, l, info)
 
 

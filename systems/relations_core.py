@@ -11,18 +11,19 @@ Decisions where the paper is silent or garbled (each is tested in tests/test_rel
   query. A box whose footprint (its extent across the two horizontal view axes) lies
   within another's and whose vertical gap to it is within the tolerance also touches:
   the paper's "covering is touching when the cup encloses the object", which a camera
-  cannot see as point contact (between objects: not the ground, not the hand). Without clouds (tracks files, the geometry oracle) the
-  box gap alone decides.
+  cannot see as point contact (between objects: not the ground, not the hand). Without
+  clouds (tracks files, the geometry oracle) the box gap alone decides.
 * SSR. The paper's exception conditions ("xmin > xmax and xmax < xmin") can never hold
   as written; we read them as "the boxes do not overlap along that axis". Every
   relation whose ordering condition holds is a candidate; the candidate with the largest
   shadow (overlap area of the facing box faces) wins, ties in the order Ab, Be, R, L,
-  Ba, F, In, Sa. Inside/Surround's shadow is the inner footprint times the fraction of
-  its height inside the outer box, so "on top" wins until the inner box is enclosed.
+  Ba, F. In(i, j) overrides them: i's footprint lies within j's and i's bottom within
+  j's height (the paper's ymin(j) < ymax(i) <= ymax(j), with its y axis pointing down),
+  e.g. a stick standing in a bowl; Sa(i, j) is In(j, i).
   When no candidate casts a shadow (boxes apart diagonally), boxes whose footprints do
   not overlap are lateral (Ar: Ab/Be need overlapping footprints, the exception
-  conditions), others above or below by their centres. R, L, F, Ba are reported as Ar (Around); Ab, Be, Ar become To,
-  Bo, ArT when touching. Boxes farther apart than ``near_distance`` are O.
+  conditions), others above or below by their centres. R, L, F, Ba are reported as Ar
+  (Around); Ab, Be, Ar become To, Bo, ArT when touching. Boxes farther apart than ``near_distance`` are O.
 * Bw, a three-object relation, follows the paper's formula: object k lies between i and
   j when its right-axis extent is within the gap between them and its up and forward
   extents are within the overlap of theirs (i and j not touching, none of them the
@@ -138,19 +139,14 @@ def static_relations(b: np.ndarray, touching: np.ndarray, kinds, params: Relatio
     # Shadow along axis a: overlap area of the faces facing each other across a.
     shadow_axis = np.stack([pos[..., 1] * pos[..., 2], pos[..., 0] * pos[..., 2],
                             pos[..., 0] * pos[..., 1]], axis=2)
-    height = hi[:, UP] - lo[:, UP]
-    footprint_area = (hi[:, 0] - lo[:, 0]) * (hi[:, 1] - lo[:, 1])
-    inside_fp = footprint_within(b, 0.0)
-    top_in = (lo[None, :, UP] < hi[:, None, UP]) & (hi[:, None, UP] <= hi[None, :, UP])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        frac = np.clip(pos[..., UP] / np.maximum(height[:, None], 1e-9), 0.0, 1.0)
-    inside = inside_fp & top_in                                   # In(i, j)
-    inside_shadow = footprint_area[:, None] * frac
+    # In(i, j): i's footprint within j's and i's bottom within j's height (the paper's
+    # ymin(j) < ymax(i) <= ymax(j), its y pointing down): a stick standing in a bowl.
+    # It overrides the directional relations; Sa(i, j) is In(j, i).
+    inside = footprint_within(b, 0.0) & (lo[None, :, UP] <= lo[:, None, UP]) & (lo[:, None, UP] < hi[None, :, UP])
     cand = np.stack([greater[..., 2], greater[..., 2].T, greater[..., 0], greater[..., 0].T,
-                     greater[..., 1], greater[..., 1].T, inside, inside.T], axis=2)
+                     greater[..., 1], greater[..., 1].T], axis=2)
     shadow = np.stack([shadow_axis[..., 2], shadow_axis[..., 2], shadow_axis[..., 0],
-                       shadow_axis[..., 0], shadow_axis[..., 1], shadow_axis[..., 1],
-                       inside_shadow, inside_shadow.T], axis=2)
+                       shadow_axis[..., 0], shadow_axis[..., 1], shadow_axis[..., 1]], axis=2)
     score = np.where(cand, shadow, -1.0)
     best = np.argmax(score, axis=2)                        # first index wins ties
     has_shadow = np.take_along_axis(score, best[..., None], axis=2)[..., 0] > 0.0
@@ -169,6 +165,7 @@ def static_relations(b: np.ndarray, touching: np.ndarray, kinds, params: Relatio
     fallback = np.where(apart, np.array([2, 4])[lateral_axis] + (~lateral_pos).astype(int),
                         (dc[..., 2] <= 0).astype(int))
     code = np.where(has_shadow, best, fallback)
+    code = np.where(inside, 6, np.where(inside.T, 7, code))      # In, Sa
 
     labels = np.array(SSR_LABELS, dtype=object)[code]
     labels = np.where(np.isin(labels, list(_AR)), "Ar", labels).astype(object)

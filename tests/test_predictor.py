@@ -261,7 +261,7 @@ def loo_outcome(lib: TemplateLibrary, training, high, low):
 
 @pytest.mark.parametrize("mode", ["esec", "sec"])
 def test_calibrated_thresholds_make_no_training_error(mode):
-    lib = pc.calibrate(TRAINING, mode, seed=3, meta={"variants": "hand-built"})
+    lib = pc.calibrate(TRAINING, mode, seed=3, meta={"variants": "hand-built"}, rule="absolute")
     cal = lib.meta["calibration"]
     assert cal["errors"] == 0 and cal["unknown"] == 0
     assert lib.meta["seed"] == 3 and lib.meta["variants"] == "hand-built"
@@ -274,7 +274,7 @@ def test_calibrated_thresholds_make_no_training_error(mode):
 
 def test_calibration_objective_matches_a_brute_force_over_a_small_grid():
     highs, lows = [80.0, 90.0, 99.0, 100.0], [30.0, 50.0, 70.0, 95.0]
-    lib = pc.calibrate(TRAINING, "esec", highs=highs, lows=lows)
+    lib = pc.calibrate(TRAINING, "esec", highs=highs, lows=lows, rule="absolute")
     scored = []
     for h in highs:
         for low in lows:
@@ -298,7 +298,7 @@ def test_calibration_objective_matches_a_brute_force_over_a_small_grid():
 
 def test_leave_one_out_one_chain_per_class_cannot_predict_itself():
     single = {name: [chains[0]] for name, chains in TRAINING.items()}
-    lib = pc.calibrate(single, "esec")
+    lib = pc.calibrate(single, "esec", rule="absolute")
     # Against the library with itself, thresholds like 90/70 would predict every chain ...
     selfish = dataclasses.replace(lib, high=90.0, low=70.0)
     assert all(pc.predict(selfish, c[0]).action == n for n, c in single.items())
@@ -333,7 +333,7 @@ def test_save_load_round_trip(tmp_path):
     lib.save(path)
     data = json.loads(path.read_text())
     assert data["format"] == "esec-library/1" and data["mode"] == "sec"
-    assert set(data) == {"format", "mode", "high", "low", "meta", "templates"}
+    assert set(data) == {"format", "mode", "high", "low", "gap", "meta", "templates"}
     assert data["templates"]["put"][0]["format"] == "esec/1"
     back = TemplateLibrary.load(path)
     assert back == lib
@@ -488,3 +488,17 @@ def test_predictor_ports_and_unknown_output():
 
 def test_bench_update_runs():
     assert pc.bench_update(n_templates=20, k=4, repeats=3) > 0.0
+
+
+def test_gap_rule_is_relative_to_the_leader():
+    """The default calibration reads "dropped low" relative to the best class: every
+    other class at least ``gap`` below it. Calibrated on the hand-built set it makes no
+    leave-one-out error, and its library round-trips with its gap."""
+    lib = pc.calibrate(TRAINING, "esec")
+    assert lib.gap > 0 and lib.low == 100.0
+    assert lib.meta["calibration"]["errors"] == 0
+    means = np.array([99.0, 96.5, 50.0])
+    assert pc._decide(means, 95.0, 100.0, 2.0) == 0
+    assert pc._decide(means, 95.0, 100.0, 3.0) is None
+    again = TemplateLibrary.from_json(json.loads(json.dumps(lib.to_json())), "x")
+    assert again.gap == lib.gap

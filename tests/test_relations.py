@@ -248,14 +248,19 @@ BOWL = [0.0, 0.0, 0.0, 0.20, 0.20, 0.10]
 
 
 def test_ssr_inside():
-    """A block in a bowl-like box: footprint within the bowl's, top below the bowl's
-    top: In (also when touching). With its top above the bowl's top it is on top."""
+    """A block in a bowl-like box: footprint within the bowl's and its bottom within the
+    bowl's height (the paper's ymin(j) < ymax(i) <= ymax(j), y pointing down): In, also
+    when touching and when it sticks out at the top (a stick standing in a bowl). A block
+    whose bottom is at or above the bowl's top rests on it: To."""
     block = [0.05, 0.05, 0.01, 0.15, 0.15, 0.08]
     assert raw_ssr([block, BOWL])[0, 1] == "In"
     f = frame_of([block, BOWL])
     assert f.touching[0, 1] and f.ssr[0, 1] == "In"
-    sticking_out = [0.05, 0.05, 0.06, 0.15, 0.15, 0.14]
-    assert frame_of([sticking_out, BOWL]).ssr[0, 1] == "To"
+    stick = [0.09, 0.09, 0.02, 0.11, 0.11, 0.20]
+    assert frame_of([stick, BOWL]).ssr[0, 1] == "In"
+    top = BOWL[5]
+    on_top = [0.05, 0.05, top, 0.15, 0.15, top + 0.06]
+    assert frame_of([on_top, BOWL]).ssr[0, 1] == "To"
 
 
 def test_ssr_surround():
