@@ -1,13 +1,25 @@
 """Encode observed manipulation as an event chain.
 
     python -m sequences.encode TRACKS.json [--sec] [--json OUT.json]
+                               [--predict [--library PATH]]
     python -m sequences.encode --scene hide [--variant N] [--perception camera|oracle]
                                [--sec] [--json OUT.json] [--record OUT.html] [--svg OUT.svg]
+                               [--predict [--library PATH]]
 
 A tracks file (format esec-tracks/1, see README) is replayed through the same
 Relations -> EsecAccumulator Systems that watch the simulated block world. The chain is
 printed in the layout of the paper's Figure 1 and written as esec/1 JSON. Bad input ends
 with exit status 2 and one line on stderr; no output file is written then.
+
+``--predict`` predicts the action from the chain with a template library (ESEC mode, SEC
+mode with ``--sec``): by default the committed one built by ``python -m sequences.study
+--build-library``, ``libraries/block_world_esec.json`` / ``libraries/block_world_sec.json``;
+``--library PATH`` names another pair (``<stem>_esec.json`` / ``<stem>_sec.json``, see
+sequences/study.py). The JSON gains ``"prediction": {"action", "column", "t", "P",
+"mode"}``: ``column`` is 0-based (in the SEC with ``--sec``), ``t`` the deciding column's
+time on the input's clock, ``P = (1 - (t - t_first) / tot) * 100`` with ``t_first`` the
+chain's first column (the hand's first appearance); all null (``action`` too) when no
+action is predicted. A missing or bad library is exit status 2 with one line.
 """
 from __future__ import annotations
 
@@ -55,12 +67,54 @@ def parse_args(argv):
     p.add_argument("--json", metavar="OUT.json", help="write the chain as esec/1 JSON")
     p.add_argument("--record", metavar="OUT.html", help="scene: save a Meshcat recording")
     p.add_argument("--svg", metavar="OUT.svg", help="scene: draw the Diagram")
+    p.add_argument("--predict", action="store_true",
+                   help="predict the action with the template library")
+    p.add_argument("--library", metavar="PATH",
+                   help="library for --predict (default libraries/block_world.json: "
+                        "its _esec.json / _sec.json files)")
     return p.parse_args(argv)
+
+
+def load_prediction_library(args):
+    """The library --predict uses (mode from --sec), or None without --predict."""
+    if args.library is not None and not args.predict:
+        raise InputError("--library needs --predict")
+    if not args.predict:
+        return None
+    from sequences.study import DEFAULT_LIBRARY, StudyInputError, load_library
+    try:
+        return load_library(args.library or DEFAULT_LIBRARY, "sec" if args.sec else "esec")
+    except StudyInputError as e:
+        raise InputError(str(e))
+
+
+def prediction_entry(library, esec) -> dict:
+    """``"prediction"`` of the output JSON: the causal prediction over the whole chain."""
+    from sequences.study import predictive_power
+    from systems.predictor_core import predict
+    pred = predict(library, esec)
+    if pred.action is None:
+        return {"action": None, "column": None, "t": None, "P": None, "mode": library.mode}
+    t0 = esec.columns[0].t
+    P = predictive_power(pred.t - t0, esec.tot)
+    return {"action": pred.action, "column": pred.column, "t": round(pred.t, 6),
+            "P": None if P is None else round(P, 3), "mode": library.mode}
+
+
+def format_prediction(entry: dict, esec) -> str:
+    mode = entry["mode"].upper()
+    if entry["action"] is None:
+        return f"prediction ({mode}): unknown (no class stood out before the chain ended)"
+    dt = entry["t"] - esec.columns[0].t
+    P = "n/a (no Tot)" if entry["P"] is None else f"{entry['P']:.1f}"
+    return (f"prediction ({mode}): {entry['action']} at column C{entry['column']}, "
+            f"t = {entry['t']:.2f} s ({dt:.2f} s after the hand appeared), P = {P}")
 
 
 def run(args) -> dict:
     if (args.tracks is None) == (args.scene is None):
         raise InputError("give either a TRACKS.json file or --scene NAME")
+    library = load_prediction_library(args)  # before any work: a bad library writes nothing
     if args.tracks is not None:
         from diagrams.esec_pipeline import encode_tracks
         try:
@@ -83,6 +137,14 @@ def run(args) -> dict:
         esec = esec.sec()
     print(format_esec(esec, sec=args.sec))
     data = esec.to_json()
+    if library is not None:
+        if not esec.columns:
+            data["prediction"] = {"action": None, "column": None, "t": None, "P": None,
+                                  "mode": library.mode}
+            print(f"prediction ({library.mode.upper()}): unknown (the chain has no columns)")
+        else:
+            data["prediction"] = prediction_entry(library, esec)
+            print(format_prediction(data["prediction"], esec))
     if args.json:
         write_json_atomically(args.json, data)
         print(f"wrote {args.json}")

@@ -246,10 +246,13 @@ def _mirrored(chor: Choreography, side: float) -> Choreography:
                         chor.end, {k: move(p, axial) for k, p in chor.turns.items()}, chor.splits)
 
 
-def _side_grasp(obj_centre, obj_size, hand_bottom: float, y_offset: float = -0.01):
-    """Hand centre beside the -x face of an object, its bottom ``hand_bottom`` above the table."""
-    hx, _, hz = (0.5 * s for s in HAND_SIZE)
-    return np.array([obj_centre[0] - 0.5 * obj_size[0] - hx, obj_centre[1] + y_offset, hand_bottom + hz])
+def _side_grasp(obj_centre, obj_size, hand_bottom: float):
+    """Hand centre beside the -x face of an object, its bottom ``hand_bottom`` above the
+    table, its front face flush with the object's: the front camera then sees the two
+    faces meet (a hand set back or ahead by a centimetre looks apart in the point cloud)."""
+    hx, hy, hz = (0.5 * s for s in HAND_SIZE)
+    return np.array([obj_centre[0] - 0.5 * obj_size[0] - hx,
+                     obj_centre[1] - 0.5 * obj_size[1] + hy, hand_bottom + hz])
 
 
 def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) -> BlockWorldAction:
