@@ -269,7 +269,13 @@ def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3
     t0, _ = script.move((0.0, 0.0, lift), rise)
     script.t = t0
     script.move((*delta_xy, 0.0), travel)
-    script.move((0.0, 0.0, -lower), fall, overlap=0.3)
+    script.move((0.0, 0.0, -lower), fall, overlap=0.6)
+
+
+def _withdraw_and_leave(script: HandScript):
+    """Let go sideways first (so the release is seen on its own), then leave."""
+    script.move((-0.05, 0.0, 0.03), 1.2)
+    script.move(LEAVE, LEAVE_SECONDS, overlap=0.6)
 
 
 def _hand(): return SceneObject("hand", HAND, HAND_SIZE, RED)
@@ -289,7 +295,7 @@ def take_down(variant: int = 0) -> BlockWorldAction:
     s.hold(1.2, grasp="top")
     _carry(s, (-0.14 + v.jitter(0.02), 0.0), 0.03, 0.03 + base_size[2])
     s.hold(1.2, release="top")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
                SceneObject("base", OBJECT, base_size, ORANGE))
     return _action("take_down", v, s, objects, {"top": top, "base": base})
@@ -309,7 +315,7 @@ def put_on_top(variant: int = 0) -> BlockWorldAction:
     lift = base_size[2] + 0.025
     _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
     s.hold(1.2, release="block")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
                SceneObject("base", OBJECT, base_size, ORANGE))
     return _action("put_on_top", v, s, objects, {"block": block, "base": base})
@@ -335,7 +341,7 @@ def shake(variant: int = 0) -> BlockWorldAction:
     s.hold(0.4)
     s.move((0.0, 0.0, -0.06), 1.4)
     s.hold(1.2, release="block")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, PURPLE))
     return _action("shake", v, s, objects, {"block": block})
 
@@ -360,7 +366,7 @@ def lay(variant: int = 0) -> BlockWorldAction:
     # rotating (0, 0, r) about the hand by +90 deg about y moves the block centre by (r, 0, -r)
     s.move((0.0, 0.0, lying_centre_z - (block[2] + 0.02) + r), 2.2)
     s.hold(1.2, release="block")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, GREEN))
     return _action("lay", v, s, objects, {"block": block})
 
@@ -376,8 +382,7 @@ def push(variant: int = 0) -> BlockWorldAction:
     s.hold(1.0, grasp="block")
     s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 2.5)
     s.hold(1.0, release="block")
-    s.move((-0.03, 0.0, 0.0), 0.8)
-    s.move(LEAVE, LEAVE_SECONDS, overlap=0.3)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, ORANGE))
     return _action("push", v, s, objects, {"block": block})
 
@@ -397,7 +402,7 @@ def uncover(variant: int = 0) -> BlockWorldAction:
     s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, overlap=0.2)
     s.move((0.0, 0.0, -0.07), 1.8, overlap=0.3)
     s.hold(1.2, release="cover")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
                SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW))
     return _action("uncover", v, s, objects, {"cover": cover, "block": block})
@@ -442,7 +447,7 @@ def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
     # lift the knife off the pieces, move it aside and lay it down
     _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.5, 1.5))
     s.hold(1.2, release="knife")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     rest = {"knife": knife, "bread": bread, **pieces}
     return _action(name, v, s, (_hand(), _table()) + objects, rest,
                    splits=(Split("bread", t_split, tuple(pieces)),))
@@ -480,7 +485,7 @@ def stir(variant: int = 0) -> BlockWorldAction:
         s.move(STIR_RADIUS * np.array([np.cos(a1) - np.cos(a0), np.sin(a1) - np.sin(a0), 0.0]), 1.0)
     _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.2, 1.5, 1.5))
     s.hold(1.2, release="stick")
-    s.move(LEAVE, LEAVE_SECONDS)
+    _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("stick", OBJECT, stick_size, GREY),
                SceneObject("bowl", OBJECT, bowl_size, ORANGE, CONTAINER))
     return _action("stir", v, s, objects, {"stick": stick, "bowl": bowl})
