@@ -5,6 +5,8 @@
     segment, boxes, relations and chain, at 320x240 and 640x480; the oracle front-end
     (no rendering) for comparison.
 
+(d) One Predictor update (a new column compared with a 200-template library; target
+    <= 1 ms).
 (c) The chaining statistics: 10000 draws x 120 orders = 1.2 million cases, drawn from
     Table 1 and evaluated with the game's timing rule (target <= 2 s).
 
@@ -98,6 +100,9 @@ def main(argv=None) -> int:
         print(f"{r['what']:58} {r['fps']:9.0f} {r['fps'] / CAMERA_RATE:9.1f}  {target}")
     print(f"{'(c) chaining, 1.2 million cases (Table 1 draws x 120 orders)':58} "
           f"{bench_chain(args.repeats):8.2f} s {'':9}  <= 2 s")
+    from systems.predictor_core import bench_update
+    print(f"{'(d) Predictor update, 200 templates, column 8':58} "
+          f"{bench_update(200, 8) * 1000:7.3f} ms {'':9}  <= 1 ms")
     return 0
 
 

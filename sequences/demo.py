@@ -2,8 +2,9 @@
 
     python -m sequences.demo [--out DIR] [--variant N]
 
-Simulates the Hide scene (sequences/scenes/hide.yaml) with the depth camera, prints its
-ESEC in the layout of the paper's Figure 1, compares it with the figure, and writes
+Simulates the Hide (sequences/scenes/block_world.yaml) with the depth camera, prints its
+ESEC in the layout of the paper's Figure 1, compares it with the figure, says when the
+committed libraries predict it (ESEC and SEC), and writes
 DIR/hide_esec.json, a self-contained Meshcat recording DIR/hide.html and the Diagram
 DIR/hide_diagram.svg (default DIR: out/).
 """
@@ -59,6 +60,11 @@ def main(argv=None) -> int:
     print(format_esec(run.esec))
     print()
     print(compare_with_figure1(run.esec))
+    from sequences.encode import format_prediction, prediction_entry
+    from sequences.study import DEFAULT_LIBRARY, load_library
+    for mode in ("esec", "sec"):   # Figure 1: the ESEC knows the Hide at C4
+        chain = run.esec if mode == "esec" else run.esec.sec()
+        print(format_prediction(prediction_entry(load_library(DEFAULT_LIBRARY, mode), chain), chain))
     path = os.path.join(args.out, "hide_esec.json")
     write_json_atomically(path, run.esec.to_json())
     print(f"\nsimulated {run.sim_time:.1f} s in {run.wall_time:.1f} s "

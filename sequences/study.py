@@ -472,7 +472,10 @@ def _pct(x):
 
 
 def _num(x, fmt="5.1f"):
-    return "  -  " if x is None else format(x, fmt)
+    if x is None:
+        width = int(fmt.split(".")[0] or 5)
+        return "-".rjust(max(width, 1) - 2).ljust(max(width, 1))
+    return format(x, fmt)
 
 
 def _cols(stats):
@@ -518,6 +521,24 @@ def format_table(summary: dict) -> str:
 
 
 # ----------------------------------------------------------------------------- plots
+
+def table1_text(summary: dict) -> str:
+    """Our median durations and prediction moments beside the paper's Table 1 (seconds;
+    the paper's numbers are means, with standard deviations)."""
+    with open(os.path.join(REPO, "reference", "paper_tables.json")) as f:
+        paper = json.load(f)["table1_human_demonstration"]
+    per = summary["per_action"]
+    lines = [f"{'Table 1':11} {'duration':>9} {'paper':>11} {'ESEC pred.':>11} {'paper':>10}"
+             f" {'SEC pred.':>10} {'paper':>10}"]
+    for action, row in paper.items():
+        if action not in per:
+            continue
+        e, s = per[action]["esec"], per[action]["sec"]
+        lines.append(f"{action:11} {_num(e['median_tot'], '9.1f')} {row['duration']:5.1f} ({row['duration_sd']:3.1f})"
+                     f" {_num(e['median_t_pred'], '11.1f')} {row['esec_prediction']:4.1f} ({row['esec_prediction_sd']:3.1f})"
+                     f" {_num(s['median_t_pred'], '10.1f')} {row['sec_prediction']:4.1f} ({row['sec_prediction_sd']:3.1f})")
+    return "\n".join(lines)
+
 
 def _pyplot():
     import matplotlib
@@ -705,7 +726,7 @@ def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
         libraries[mode] = calibrate(chains, mode, TEMPLATES_PER_CLASS, args.seed, meta)
         save_library(libraries[mode], files[mode])
         cal = libraries[mode].meta.get("calibration", {})
-        print(f"{mode.upper()} library: high {libraries[mode].high:g}, low {libraries[mode].low:g}, "
+        print(f"{mode.upper()} library: high {libraries[mode].high:g}, gap {libraries[mode].gap:g}, "
               f"{cal.get('errors', '?')} training errors, {cal.get('unknown', '?')} unknown "
               f"({time.perf_counter() - start:.1f} s) -> {files[mode]}")
     return libraries
@@ -769,6 +790,8 @@ def run(args) -> dict:
     print(f"\n{len(actions)} actions x {args.variants} variants, {args.perception}{noise}; "
           f"P and columns are medians (columns 0-based)")
     print(format_table(summary))
+    print()
+    print(table1_text(summary))
     for p in write_plots(trials, summary, args.out):
         print(f"wrote {p}")
     print(f"wrote {path} ({summary['wall_time_s']:.1f} s)")

@@ -142,7 +142,12 @@ def static_relations(b: np.ndarray, touching: np.ndarray, kinds, params: Relatio
     # In(i, j): i's footprint within j's and i's bottom within j's height (the paper's
     # ymin(j) < ymax(i) <= ymax(j), its y pointing down): a stick standing in a bowl.
     # It overrides the directional relations; Sa(i, j) is In(j, i).
-    inside = footprint_within(b, 0.0) & (lo[None, :, UP] <= lo[:, None, UP]) & (lo[:, None, UP] < hi[None, :, UP])
+    # Its bottom must be clearly (touch_tolerance) below j's top, and the ground contains
+    # nothing: a camera sees a table top some millimetres thick, and what rests on it or
+    # on a box is on top, not in.
+    container = np.array([k != "ground" for k in kinds])
+    inside = (footprint_within(b, 0.0) & (lo[None, :, UP] <= lo[:, None, UP])
+              & (lo[:, None, UP] < hi[None, :, UP] - params.touch_tolerance) & container[None, :])
     cand = np.stack([greater[..., 2], greater[..., 2].T, greater[..., 0], greater[..., 0].T,
                      greater[..., 1], greater[..., 1].T], axis=2)
     shadow = np.stack([shadow_axis[..., 2], shadow_axis[..., 2], shadow_axis[..., 0],
