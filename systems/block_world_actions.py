@@ -210,6 +210,7 @@ class Variation:
 
     def __init__(self, action: str, variant: int):
         self.rng = np.random.default_rng([sum(map(ord, action)), variant])
+        self.variant = variant
         self.nominal = variant == 0
         self.speed = 1.0 + self.jitter(0.12)
         self.side = 1.0 if self.nominal or self.rng.random() < 0.5 else -1.0   # approach side
@@ -260,7 +261,7 @@ def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) ->
     objects = tuple(objects) + tuple(o for o, _ in extra)
     rest = {**rest, **{o.name: c for o, c in extra}}
     chor = _mirrored(script.choreography(objects, rest, splits), v.side)
-    return BlockWorldAction(name, v.variant if hasattr(v, "variant") else 0, objects, chor)
+    return BlockWorldAction(name, v.variant, objects, chor)
 
 
 def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6)):
@@ -415,9 +416,13 @@ BREAD_SIZE = (0.06, 0.05, 0.04)
 def _knife_and_bread(v: Variation):
     knife = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * KNIFE_SIZE[2]])
     bread = np.array([0.06 + v.jitter(0.02), knife[1] + v.jitter(0.005), 0.5 * BREAD_SIZE[2]])
-    half = (0.5 * BREAD_SIZE[0] - 0.5 * KNIFE_SIZE[0], BREAD_SIZE[1], BREAD_SIZE[2])
-    pieces = {"piece_1": bread + np.array([-0.5 * (half[0] + KNIFE_SIZE[0]), 0, 0]),
-              "piece_2": bread + np.array([0.5 * (half[0] + KNIFE_SIZE[0]), 0, 0])}
+    # the pieces part by less than the blade is thick, so the knife rests on both inner
+    # edges (on top of them, To) rather than exactly in the gap, where a camera's noisy
+    # boxes would flip it between "on" and "beside"
+    gap = KNIFE_SIZE[0] - 0.006
+    half = (0.5 * (BREAD_SIZE[0] - gap), BREAD_SIZE[1], BREAD_SIZE[2])
+    pieces = {"piece_1": bread + np.array([-0.5 * (half[0] + gap), 0, 0]),
+              "piece_2": bread + np.array([0.5 * (half[0] + gap), 0, 0])}
     objects = (SceneObject("knife", OBJECT, KNIFE_SIZE, GREY),
                SceneObject("bread", OBJECT, BREAD_SIZE, BROWN),
                SceneObject("piece_1", OBJECT, half, BROWN), SceneObject("piece_2", OBJECT, half, BROWN))
