@@ -446,8 +446,8 @@ def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
         s.hold(1.3)
     else:
         _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.035, 0.0)
-        t0, t1 = s.move((0.0, 0.0, -0.035), 0.3)    # one fast stroke down
-        t_split = t1 - 0.02 / s.speed
+        t0, t1 = s.move((0.0, 0.0, -0.035), 0.3)    # one fast stroke down; the block
+        t_split = t1 + 0.2 / s.speed                # gives way a moment after the blow
         s.hold(1.3)
     # lift the knife off the pieces, move it aside and lay it down
     _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.5, 1.5))
