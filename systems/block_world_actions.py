@@ -273,6 +273,16 @@ def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3
     script.move((0.0, 0.0, -lower), fall, overlap=0.6)
 
 
+def _reach_and_grip(v: "Variation", obj: str, obj_centre, obj_size, hand_bottom: float,
+                    hold: float = 1.2) -> HandScript:
+    """The start of every action: come in from off view to the object's side and grip it."""
+    grasp = _side_grasp(obj_centre, obj_size, hand_bottom)
+    script = HandScript(grasp + APPROACH_FROM, v.speed)
+    script.move_to(grasp, 3.0)
+    script.hold(hold, grasp=obj)
+    return script
+
+
 def _withdraw_and_leave(script: HandScript):
     """Let go sideways first (so the release is seen on its own), then leave."""
     script.move((-0.05, 0.0, 0.03), 1.2)
@@ -290,10 +300,7 @@ def take_down(variant: int = 0) -> BlockWorldAction:
     top_size = v.scale((0.04, 0.04, 0.04))
     base = np.array([0.02 + v.jitter(0.03), v.jitter(0.02), 0.5 * base_size[2]])
     top = base + np.array([0.0, 0.0, 0.5 * (base_size[2] + top_size[2])])
-    grasp = _side_grasp(top, top_size, base_size[2] + 0.015)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="top")
+    s = _reach_and_grip(v, "top", top, top_size, base_size[2] + 0.015)
     _carry(s, (-0.14 + v.jitter(0.02), 0.0), 0.03, 0.03 + base_size[2])
     s.hold(1.2, release="top")
     _withdraw_and_leave(s)
@@ -309,10 +316,7 @@ def put_on_top(variant: int = 0) -> BlockWorldAction:
     base_size = v.scale((0.07, 0.07, 0.04))
     block = np.array([-0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * block_size[2]])
     base = np.array([0.08 + v.jitter(0.02), block[1] + v.jitter(0.005), 0.5 * base_size[2]])
-    grasp = _side_grasp(block, block_size, 0.015)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="block")
+    s = _reach_and_grip(v, "block", block, block_size, 0.015)
     lift = base_size[2] + 0.025
     _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
     s.hold(1.2, release="block")
@@ -327,10 +331,7 @@ def shake(variant: int = 0) -> BlockWorldAction:
     v = Variation("shake", variant)
     size = v.scale((0.045, 0.045, 0.045))
     block = np.array([0.0 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    grasp = _side_grasp(block, size, 0.015)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="block")
+    s = _reach_and_grip(v, "block", block, size, 0.015)
     s.move((0.0, 0.0, 0.06), 1.3)
     amplitude = 0.04 + v.jitter(0.004)
     # one slow, deliberate shake: each stroke outlasts the chain's 0.5 s (with the DSR
@@ -352,17 +353,15 @@ def lay(variant: int = 0) -> BlockWorldAction:
     v = Variation("lay", variant)
     size = v.scale((0.04, 0.04, 0.10))
     block = np.array([-0.04 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    grasp = _side_grasp(block, size, 0.05)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="block")
+    s = _reach_and_grip(v, "block", block, size, 0.05)
+    grip_z = s.pos[2]
     s.move((0.0, 0.0, 0.02), 1.0)
     # turn about y: the block's top swings to +x and the hand comes over it; meanwhile
     # the hand moves so that the block lands lying, its centre 2 cm (half its width) up
     t_turn = s.t
     s.turn((0.0, 0.5 * np.pi, 0.0), 2.2)
     s.t = t_turn
-    r = block[2] + 0.02 - grasp[2]                    # block centre relative to the hand
+    r = block[2] + 0.02 - grip_z                      # as tuned: lifted block centre minus grip height
     lying_centre_z = 0.5 * size[0]
     # rotating (0, 0, r) about the hand by +90 deg about y moves the block centre by (r, 0, -r)
     s.move((0.0, 0.0, lying_centre_z - (block[2] + 0.02) + r), 2.2)
@@ -377,10 +376,7 @@ def push(variant: int = 0) -> BlockWorldAction:
     v = Variation("push", variant)
     size = v.scale((0.05, 0.05, 0.05))
     block = np.array([-0.06 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    grasp = _side_grasp(block, size, 0.015)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.0, grasp="block")
+    s = _reach_and_grip(v, "block", block, size, 0.015, hold=1.0)
     s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 2.5)
     s.hold(1.0, release="block")
     _withdraw_and_leave(s)
@@ -393,10 +389,7 @@ def uncover(variant: int = 0) -> BlockWorldAction:
     v = Variation("uncover", variant)
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])
-    grasp = _side_grasp(cover, COVER_SIZE, 0.02)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="cover")
+    s = _reach_and_grip(v, "cover", cover, COVER_SIZE, 0.02)
     # straight up first, steadily and slowly through the first 6 cm, where the cover is
     # still seen over the block (touching it)
     s.move((0.0, 0.0, 0.07), 3.0)
@@ -433,10 +426,7 @@ def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
     """Shared by cut and chop: take the knife, split the bread, put the knife down."""
     v = Variation(name, variant)
     knife, bread, pieces, objects = _knife_and_bread(v)
-    grasp = _side_grasp(knife, KNIFE_SIZE, 0.015)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="knife")
+    s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, 0.015)
     on_bread = BREAD_SIZE[2]                       # knife bottom on the bread's top
     if name == "cut":
         _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.02, 0.02)
@@ -478,10 +468,7 @@ def stir(variant: int = 0) -> BlockWorldAction:
     bowl_size = v.scale((0.09, 0.09, 0.035))
     stick = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * stick_size[2]])
     bowl = np.array([0.06 + v.jitter(0.02), stick[1] + v.jitter(0.005), 0.5 * bowl_size[2]])
-    grasp = _side_grasp(stick, stick_size, 0.038)
-    s = HandScript(grasp + APPROACH_FROM, v.speed)
-    s.move_to(grasp, 3.0)
-    s.hold(1.2, grasp="stick")
+    s = _reach_and_grip(v, "stick", stick, stick_size, 0.038)
     inside = 0.012                                  # stick bottom above the table, in the bowl
     lift = bowl_size[2] + 0.015
     _carry(s, (bowl[0] + STIR_RADIUS - stick[0], bowl[1] - stick[1]), lift, lift - inside)
