@@ -20,8 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.geometry import (Meshcat, MeshcatVisualizer, MeshcatVisualizerParams,
-                              MakeRenderEngineVtk, Role, SceneGraph)
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role, SceneGraph
 from pydrake.multibody.parsing import (LoadModelDirectives, Parser, ProcessModelDirectives)
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
@@ -29,30 +28,17 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
-from diagrams.esec_pipeline import EsecChain, add_esec_chain
+from diagrams.esec_pipeline import (PERCEPTIONS, DepthNoiseConfig, EsecChain,  # noqa: F401
+                                    add_esec_chain, add_perception)
 from systems.block_world_actions import ACTIONS, BOX, CONTAINER, COVER, WALL, BlockWorldAction
-from systems.depth_segmentation import DepthNoise
-from systems.geometry_oracle import GeometryOracle
-from systems.object_perception import ObjectPerception
-from systems.port_types import Esec, View
+from systems.port_types import Esec
 from systems.relation_params import RelationParams
 from systems.scripted_motion import ScriptedMotion
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODELS = os.path.join(REPO, "models")
 SCENARIO = os.path.join(REPO, "sequences", "scenes", "block_world.yaml")
-PERCEPTIONS = ("camera", "oracle")
 SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
-
-
-@dataclass
-class DepthNoiseConfig:
-    """Depth noise of the camera front-end: Gaussian ``sigma_m`` (m) on every depth,
-    a ``dropout`` fraction of pixels without return, seeded per frame."""
-
-    sigma_m: float = 0.0
-    dropout: float = 0.0
-    seed: int = 0
 
 
 @dataclass
@@ -127,16 +113,6 @@ def block_sdf(obj) -> str:
             f'</model></sdf>')
 
 
-def camera_view(X_WC) -> View:
-    """The ESEC view axes of a camera: its right, its forward direction projected on the
-    table plane, and up."""
-    R = X_WC.rotation().matrix()
-    right = R[:, 0].copy(); right[2] = 0.0; right /= np.linalg.norm(right)
-    up = np.array([0.0, 0.0, 1.0])
-    forward = np.cross(up, right)
-    return View(tuple(right), tuple(forward), tuple(up))
-
-
 def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = None) -> BlockWorld:
     """Build the Diagram of ``scenario``; with ``meshcat`` it is visualised there."""
     if scenario.action not in ACTIONS:
@@ -165,33 +141,10 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
     builder.Connect(script.GetOutputPort("positions"), to_pose.get_input_port())
     builder.Connect(to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id()))
 
-    config = scenario.camera
-    X_WC = config.X_PB.GetDeterministicValue() @ config.X_BC.GetDeterministicValue()
-    color_camera, depth_camera = config.MakeCameras()
-    view = camera_view(X_WC)
-    sensor = None
-    if scenario.perception == "camera":
-        scene_graph.AddRenderer(config.renderer_name, MakeRenderEngineVtk(config.renderer_class))
-        sensor = builder.AddNamedSystem(
-            f"rgbd_sensor_{config.name}",
-            RgbdSensor(scene_graph.world_frame_id(), X_WC, color_camera, depth_camera))
-        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
-        label_to_row = {int(plant.GetBodyByName(o.name).index()): row
-                        for row, o in enumerate(action.objects)}
-        n = scenario.noise
-        perception = builder.AddNamedSystem("object_perception", ObjectPerception(
-            action.names, action.kinds, label_to_row, depth_camera.core().intrinsics(), X_WC,
-            min_points=scenario.relations.min_points,
-            noise=DepthNoise(n.sigma_m, n.dropout, n.seed) if (n.sigma_m or n.dropout) else None,
-            frame_rate=frame_rate))
-        builder.Connect(sensor.depth_image_32F_output_port(), perception.GetInputPort("depth_image"))
-        builder.Connect(sensor.label_image_output_port(), perception.GetInputPort("label_image"))
-    else:
-        perception = builder.AddNamedSystem("geometry_oracle", GeometryOracle(
-            plant, scene_graph, action.names, action.kinds, {o.name: o.name for o in action.objects},
-            camera=(depth_camera.core().intrinsics(), X_WC),
-            enclosure_tolerance=scenario.relations.touch_tolerance, frame_rate=frame_rate))
-        builder.Connect(scene_graph.get_query_output_port(), perception.GetInputPort("query_object"))
+    bodies = {o.name: [plant.GetBodyByName(o.name)] for o in action.objects}
+    perception, sensor, view = add_perception(
+        builder, plant, scene_graph, scenario.camera, scenario.perception, action.names,
+        action.kinds, bodies, scenario.noise, scenario.relations)
     builder.Connect(script.GetOutputPort("destroyed"), perception.GetInputPort("destroyed"))
     chain = add_esec_chain(builder, perception.GetOutputPort("observations"), action.names,
                            action.kinds, view, scenario.relations, frame_rate)

@@ -1,17 +1,86 @@
-"""Builders for the Relations -> EsecAccumulator chain, and for replaying a tracks file."""
-from __future__ import annotations
+"""Builders for the perception -> Relations -> EsecAccumulator chain, and for replaying
+a tracks file. Every scene (block world, robot cell) adds its front-end and chain here.
 
+No ``from __future__ import annotations`` here: yaml_load_typed reads the annotations of
+DepthNoiseConfig, which must stay types, not strings."""
 from dataclasses import dataclass
 
+import numpy as np
+from pydrake.geometry import MakeRenderEngineVtk
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
+from systems.depth_segmentation import DepthNoise
+from systems.geometry_oracle import GeometryOracle
+from systems.object_perception import ObjectPerception
 from systems.esec_accumulator import EsecAccumulator
 from systems.port_types import Esec, View
 from systems.relation_params import RelationParams
 from systems.relations import Relations
 from systems.track_source import TrackSource
 from systems.tracks_file import Tracks
+
+
+PERCEPTIONS = ("camera", "oracle")
+
+
+@dataclass
+class DepthNoiseConfig:
+    """Depth noise of the camera front-end: Gaussian ``sigma_m`` (m) on every depth,
+    a ``dropout`` fraction of pixels without return, seeded per frame."""
+
+    sigma_m: float = 0.0
+    dropout: float = 0.0
+    seed: int = 0
+
+
+def camera_view(X_WC) -> View:
+    """The ESEC view axes of a camera: its right, its forward direction projected on the
+    table plane, and up."""
+    R = X_WC.rotation().matrix()
+    right = R[:, 0].copy(); right[2] = 0.0; right /= np.linalg.norm(right)
+    up = np.array([0.0, 0.0, 1.0])
+    forward = np.cross(up, right)
+    return View(tuple(right), tuple(forward), tuple(up))
+
+
+def add_perception(builder: DiagramBuilder, plant, scene_graph, config: CameraConfig,
+                   perception: str, names, kinds, bodies: dict, noise: DepthNoiseConfig,
+                   relations: RelationParams):
+    """Add the perception front-end watching the scene through ``config``'s camera:
+    "camera" (an RgbdSensor rendering depth + labels, then ObjectPerception) or "oracle"
+    (GeometryOracle, no rendering). ``bodies`` maps every object id to its plant bodies;
+    bodies of no object (a robot's arm, the other hand) are background.
+    Returns (front-end system, sensor or None, the camera's View)."""
+    if perception not in PERCEPTIONS:
+        raise ValueError(f"unknown perception {perception!r}; valid: {', '.join(PERCEPTIONS)}")
+    X_WC = config.X_PB.GetDeterministicValue() @ config.X_BC.GetDeterministicValue()
+    color_camera, depth_camera = config.MakeCameras()
+    intrinsics = depth_camera.core().intrinsics()
+    sensor = None
+    if perception == "camera":
+        scene_graph.AddRenderer(config.renderer_name, MakeRenderEngineVtk(config.renderer_class))
+        sensor = builder.AddNamedSystem(
+            f"rgbd_sensor_{config.name}",
+            RgbdSensor(scene_graph.world_frame_id(), X_WC, color_camera, depth_camera))
+        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+        label_to_row = {int(b.index()): row for row, n in enumerate(names) for b in bodies[n]}
+        front_end = builder.AddNamedSystem("object_perception", ObjectPerception(
+            names, kinds, label_to_row, intrinsics, X_WC, min_points=relations.min_points,
+            noise=DepthNoise(noise.sigma_m, noise.dropout, noise.seed)
+            if (noise.sigma_m or noise.dropout) else None,
+            frame_rate=config.fps))
+        builder.Connect(sensor.depth_image_32F_output_port(), front_end.GetInputPort("depth_image"))
+        builder.Connect(sensor.label_image_output_port(), front_end.GetInputPort("label_image"))
+    else:
+        specs = {n: [f"{plant.GetModelInstanceName(b.model_instance())}::{b.name()}"
+                     for b in bodies[n]] for n in names}
+        front_end = builder.AddNamedSystem("geometry_oracle", GeometryOracle(
+            plant, scene_graph, names, kinds, specs, camera=(intrinsics, X_WC),
+            enclosure_tolerance=relations.touch_tolerance, frame_rate=config.fps))
+        builder.Connect(scene_graph.get_query_output_port(), front_end.GetInputPort("query_object"))
+    return front_end, sensor, camera_view(X_WC)
 
 
 @dataclass
