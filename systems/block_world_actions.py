@@ -354,17 +354,22 @@ def lay(variant: int = 0) -> BlockWorldAction:
     size = v.scale((0.04, 0.04, 0.10))
     block = np.array([-0.04 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
     s = _reach_and_grip(v, "block", block, size, 0.05)
-    grip_z = s.pos[2]
-    s.move((0.0, 0.0, 0.02), 1.0)
-    # turn about y: the block's top swings to +x and the hand comes over it; meanwhile
-    # the hand moves so that the block lands lying, its centre 2 cm (half its width) up
+    # Lift it clear first and hold it up a moment: turning about the hand, which holds
+    # it by its side, its far bottom corner swings some 2.5 cm below where it started
+    # before the block lies, and the block in the air is an event of its own, outlasting
+    # the chain's 0.5 s, also for a camera whose motion cells flicker.
+    s.move((0.0, 0.0, 0.045), 1.2)
+    s.hold(0.5)
+    # turn about y: the block swings under the hand, its top away from the hand; from
+    # midway through the turn the hand lowers it so that it lands lying, its centre half
+    # its width up. The hand-to-block offset (dx, 0, dz) turns into (dz, 0, -dx): the
+    # hand ends dx above the lying block's centre.
     t_turn = s.t
     s.turn((0.0, 0.5 * np.pi, 0.0), 2.2)
-    s.t = t_turn
-    r = block[2] + 0.02 - grip_z                      # as tuned: lifted block centre minus grip height
+    s.t = t_turn + 0.9 / s.speed
+    dx = block[0] - s.pos[0]
     lying_centre_z = 0.5 * size[0]
-    # rotating (0, 0, r) about the hand by +90 deg about y moves the block centre by (r, 0, -r)
-    s.move((0.0, 0.0, lying_centre_z - (block[2] + 0.02) + r), 2.2)
+    s.move((0.0, 0.0, lying_centre_z + dx - s.pos[2]), 1.6)
     s.hold(1.2, release="block")
     _withdraw_and_leave(s)
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, GREEN))
@@ -429,7 +434,12 @@ def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
     s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, 0.015)
     on_bread = BREAD_SIZE[2]                       # knife bottom on the bread's top
     if name == "cut":
-        _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.02, 0.02)
+        # hold the knife over the bread, set the blade on it, then saw: the knife coming
+        # to rest, the blade on the bread and the sawing are events of their own, each
+        # outlasting the chain's 0.5 s, however the touch and the strokes are perceived
+        _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.02, 0.0)
+        s.move((0.0, 0.0, -0.02), 0.4)
+        s.hold(0.5)
         s.move((0.0, 0.04, 0.0), 1.3)              # saw back and forth along the blade,
         s.move((0.0, -0.04, 0.0), 1.3)             # each stroke long enough to be seen
         t_split = s.t
@@ -439,8 +449,9 @@ def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
         t0, t1 = s.move((0.0, 0.0, -0.035), 0.3)    # one fast stroke down; the block
         t_split = t1 + 0.2 / s.speed                # gives way a moment after the blow
         s.hold(1.3)
-    # lift the knife off the pieces, move it aside and lay it down
-    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.5, 1.5))
+    # lift the knife off the pieces, move it aside and lay it down (a travel long enough
+    # for the knife in the air to outlast the chain's 0.5 s once it is off the pieces)
+    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 2.0, 1.5))
     s.hold(1.2, release="knife")
     _withdraw_and_leave(s)
     rest = {"knife": knife, "bread": bread, **pieces}
@@ -472,6 +483,7 @@ def stir(variant: int = 0) -> BlockWorldAction:
     inside = 0.012                                  # stick bottom above the table, in the bowl
     lift = bowl_size[2] + 0.015
     _carry(s, (bowl[0] + STIR_RADIUS - stick[0], bowl[1] - stick[1]), lift, lift - inside)
+    s.hold(0.4)                                     # in the bowl, a moment before stirring
     for a0 in np.arange(4) * 0.5 * np.pi:           # one slow circle about the bowl's
         a1 = a0 + 0.5 * np.pi                       # centre, a quarter at a time
         s.move(STIR_RADIUS * np.array([np.cos(a1) - np.cos(a0), np.sin(a1) - np.sin(a0), 0.0]), 1.0)

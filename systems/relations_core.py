@@ -11,8 +11,12 @@ Decisions where the paper is silent or garbled (each is tested in tests/test_rel
   query. A box whose footprint (its extent across the two horizontal view axes) lies
   within another's and whose vertical gap to it is within the tolerance also touches:
   the paper's "covering is touching when the cup encloses the object", which a camera
-  cannot see as point contact (between objects: not the ground, not the hand). Without
-  clouds (tracks files, the geometry oracle) the box gap alone decides.
+  cannot see as point contact (between objects: not the ground, not the hand). So does a
+  box lying on another one (footprints overlapping, boxes within the tolerance
+  vertically, between objects): the contact is the upper object's underside, hidden
+  from the camera, as for a knife across a block, whose edge on the block is seen
+  neither from the front nor from above. Without clouds (tracks files, the geometry
+  oracle) the box gap alone decides.
 * SSR. The paper's exception conditions ("xmin > xmax and xmax < xmin") can never hold
   as written; we read them as "the boxes do not overlap along that axis". Every
   relation whose ordering condition holds is a candidate; the candidate with the largest
@@ -105,8 +109,15 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
     # the ground encloses nothing; the hand touches by contact only (a hand hovering over
     # a bowl does not touch it)
     covering = np.array([k == "object" for k in kinds])
-    enclosed = ((within | within.T) & (gaps <= params.enclosure_gap) & both
-                & covering[:, None] & covering[None, :])
+    between_objects = both & covering[:, None] & covering[None, :]
+    enclosed = (within | within.T) & (gaps <= params.enclosure_gap) & between_objects
+    # One box lying on another (footprints overlapping, the vertical gap or overlap of
+    # the boxes within tol): the contact is the upper object's underside, which the
+    # camera cannot see (a knife across a block shows its top and its end face, not its
+    # edge on the block), so the boxes decide.
+    stacked = ((ov[..., 0] > 0) & (ov[..., 1] > 0) & (np.abs(ov[..., 2]) <= tol)
+               & between_objects)
+    enclosed |= stacked
     near = (gaps <= tol) & both
     if clouds is None:
         return near | enclosed

@@ -182,6 +182,42 @@ def test_enclosure_inside_cover_box_touches_with_clouds_apart():
     assert touching_of([block, cover], clouds=[surface_cloud(block), roof])[0, 1]
 
 
+def seen_from_front_above(box, step=0.005):
+    """What a camera in front of and above a box sees of it: its top and front faces."""
+    pts = surface_cloud(box, step)
+    return pts[np.isclose(pts[:, 2], box[5]) | np.isclose(pts[:, 1], box[1])]
+
+
+def test_a_box_lying_across_another_touches_with_clouds_apart():
+    """A knife across a block (overhanging it front and back): the camera sees the
+    knife's top and front end, the block's top beside it and its front, and the nearest
+    points are 2.5 cm apart; the knife's edge on the block is hidden under it. The boxes
+    lie one on the other (footprints overlap, no vertical gap): T. Lifted 1.5 cm: N."""
+    block = [0.0, 0.0, 0.0, 0.06, 0.05, 0.04]
+    for lift, expect in ((0.0, True), (0.003, True), (0.015, False)):
+        knife = [0.0225, -0.025, 0.04 + lift, 0.0375, 0.075, 0.07 + lift]
+        top = seen_from_front_above(block)  # less its points under the knife
+        top = top[~((top[:, 0] > knife[0]) & (top[:, 0] < knife[3]) & np.isclose(top[:, 2], 0.04))]
+        clouds = [top, seen_from_front_above(knife)]
+        dist = np.min(np.linalg.norm(clouds[0][:, None] - clouds[1][None], axis=2))
+        assert dist > P.touch_tolerance  # the clouds alone would say N
+        t = touching_of([block, knife], clouds=clouds)
+        assert t[0, 1] == t[1, 0] == expect, lift
+        assert touching_of([block, knife])[0, 1] == expect, lift  # boxes alone agree
+
+
+def test_lying_on_needs_overlapping_footprints_and_not_ground_or_hand():
+    """Boxes one above the other but side by side (footprints apart) are decided by the
+    clouds; so are an object on the ground and a hand on an object."""
+    low = [0.0, 0.0, 0.0, 0.05, 0.05, 0.04]
+    beside = [0.055, 0.0, 0.04, 0.10, 0.05, 0.08]    # 5 mm to the right, one storey up
+    far_clouds = [surface_cloud(low)[:1] - 0.05, surface_cloud(beside)[:1] + 0.05]
+    assert not touching_of([low, beside], clouds=far_clouds).any()
+    on = [0.01, 0.01, 0.04, 0.04, 0.04, 0.08]
+    for kinds in (("ground", "object"), ("object", "hand")):
+        assert not touching_of([low, on], kinds=kinds, clouds=far_clouds).any(), kinds
+
+
 def test_ground_never_encloses():
     """An object 1.5 cm above a large ground box is N; the same box as an ordinary
     object (a large tray) would enclose it and touch."""
