@@ -9,6 +9,10 @@
     <= 1 ms).
 (c) The chaining statistics: 10000 draws x 120 orders = 1.2 million cases, drawn from
     Table 1 and evaluated with the game's timing rule (target <= 2 s).
+(e) The robot cell: one arm performs take_down (config 1) while the camera pipeline
+    (320x240 at 30 Hz, perception, relations, accumulator, predictor) watches it and the
+    other arm holds still; the real-time factor of the whole action, planning included
+    (target >= 1), beside the same action with the oracle front-end.
 
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
@@ -84,6 +88,17 @@ def bench_chain(repeats: int) -> float:
     return statistics.median(runs)
 
 
+def bench_robot_cell(perception: str) -> dict:
+    """Real-time factor of one robot action in the full robot-cell Diagram."""
+    import dataclasses
+    from diagrams.robot_cell import load_scenario, simulate_action
+    scenario = dataclasses.replace(load_scenario(), perception=perception)
+    run = simulate_action(scenario, "1", "left", "take_down")
+    label = ("(e) robot cell, one arm + camera pipeline 320x240" if perception == "camera"
+             else "(e') robot cell, one arm + oracle front-end")
+    return {"what": label, "rtf": run.rtf, "ok": run.success}
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m sequences.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--repeats", type=int, default=3)
@@ -103,6 +118,10 @@ def main(argv=None) -> int:
     from systems.predictor_core import bench_update
     print(f"{'(d) Predictor update, 200 templates, column 8':58} "
           f"{bench_update(200, 8) * 1000:7.3f} ms {'':9}  <= 1 ms")
+    for perception in ("camera", "oracle"):
+        r = bench_robot_cell(perception)
+        target = "RTF >= 1" if perception == "camera" else ""
+        print(f"{r['what']:58} {r['rtf']:7.2f} x real time{'' if r['ok'] else ' (action FAILED)'}  {target}")
     return 0
 
 

@@ -1,0 +1,374 @@
+"""The robot cell (the paper's robot experiment, Figure 8) as one Drake Diagram.
+
+    per robot:  command -> DmpTrajectorySource -> arm desired state -> plant (SAP PD)
+                                                -> hand command -> HandController -> plant
+                plant arm state -> InverseDynamics (gravity compensation) -> arm actuation
+    SceneGraph -> RgbdSensor -> ObjectPerception -> Relations -> EsecAccumulator -> Predictor
+                  (or GeometryOracle)       `-> observations -> every DmpTrajectorySource
+    Simulator monitor: GraspMonitor switches the hand-object welds, ends a run on a fault.
+
+Two KUKA iiwa14 arms with three-finger hands face each other over a table with three
+blocks and four bottomless boxes (models/robot_cell/, model directives per initial
+configuration). The arms' joints are PD-controlled by SAP (gains in the SDF) with the
+gravity torques of a controller model (the arm with the hand as one rigid body) fed
+forward; the fingers are PD-controlled to HandController's set-points. The ESEC chain
+watches one robot's hand (``watched``: its hand is H); the other robot's bodies and
+both arms are background to the camera.
+
+A scenario is typed YAML (sequences/scenes/robot_cell.yaml) read with yaml_load_typed.
+"""
+import dataclasses
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig  # noqa: F401
+from pydrake.multibody.tree import FixedOffsetFrame
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+from pydrake.systems.sensors import CameraConfig
+
+from diagrams.esec_pipeline import DepthNoiseConfig, EsecChain, add_esec_chain, add_perception
+from systems.dmp_trajectory_source import DmpTrajectorySource, hand_down
+from systems.grasp_monitor import GraspMonitor, MonitoredRobot, declare_grasp_welds
+from systems.hand_controller import HandController
+from systems.port_types import GROUND, HAND, OBJECT, ActionTargets, RobotCommand
+from systems.predictor import Predictor
+from systems.relation_params import RelationParams
+from systems.robot_actions import ACTIONS, MotionParams, check_targets
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MODELS = os.path.join(REPO, "models")
+SCENARIO = os.path.join(REPO, "sequences", "scenes", "robot_cell.yaml")
+
+
+@dataclass
+class RobotConfig:
+    """One robot: its arm and hand model instances (from the directives) and heading,
+    the yaw (degrees) it faces."""
+
+    arm: str = "left_iiwa"
+    hand: str = "left_hand"
+    heading_deg: float = 0.0
+
+
+@dataclass
+class TargetsConfig:
+    """An action's objects in a configuration (see systems.port_types.ActionTargets)."""
+
+    object: str = ""
+    onto: str = ""
+    to: list[float] = field(default_factory=list)
+    by: list[float] = field(default_factory=list)
+
+    def targets(self) -> ActionTargets:
+        return ActionTargets(self.object, self.onto, tuple(self.to), tuple(self.by))
+
+
+@dataclass
+class CellConfiguration:
+    """An initial configuration (Figure 8): the model directives (table, arms, hands,
+    objects), the objects the ESEC watches and each action's objects."""
+
+    directives: str = ""
+    objects: list[str] = field(default_factory=list)
+    actions: dict[str, TargetsConfig] = field(default_factory=dict)
+
+
+@dataclass
+class RobotCellScenario:
+    """Everything about a robot-cell run except what the robots are told to do."""
+
+    configurations: dict[str, CellConfiguration] = field(default_factory=dict)
+    robots: dict[str, RobotConfig] = field(default_factory=dict)
+    plant: MultibodyPlantConfig = field(default_factory=MultibodyPlantConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    perception: str = "camera"
+    noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
+    relations: RelationParams = field(default_factory=RelationParams)
+    motion: MotionParams = field(default_factory=MotionParams)
+    grasp_tolerance: float = 0.015
+    library: str = "libraries/block_world_esec.json"
+
+    def configuration(self, name: str) -> CellConfiguration:
+        if name not in self.configurations:
+            raise ValueError(f"unknown config {name!r}; valid: {', '.join(self.configurations)}")
+        return self.configurations[name]
+
+    def robot(self, name: str) -> RobotConfig:
+        if name not in self.robots:
+            raise ValueError(f"unknown robot {name!r}; valid: {', '.join(self.robots)}")
+        return self.robots[name]
+
+    def targets(self, config: str, action: str) -> ActionTargets:
+        if action not in ACTIONS:
+            raise ValueError(f"unknown action {action!r}; valid: {', '.join(ACTIONS)}")
+        actions = self.configuration(config).actions
+        if action not in actions:
+            raise ValueError(f"config {config} has no objects for {action}")
+        targets = actions[action].targets()
+        check_targets(action, targets)
+        return targets
+
+
+def load_scenario(path: str = SCENARIO, **overrides) -> RobotCellScenario:
+    scenario = yaml_load_typed(schema=RobotCellScenario, filename=path,
+                               defaults=RobotCellScenario())
+    return dataclasses.replace(scenario, **overrides)
+
+
+@dataclass
+class RobotHandles:
+    """What a runner needs of one robot in the built Diagram."""
+
+    name: str
+    arm: object
+    hand: object
+    source: DmpTrajectorySource
+    grasp_frame: object
+
+
+@dataclass
+class RobotCell:
+    """A built robot-cell Diagram and its handles."""
+
+    diagram: object
+    plant: MultibodyPlant
+    scene_graph: object
+    robots: dict
+    chain: EsecChain
+    predictor: Predictor | None
+    perception: object
+    monitor: GraspMonitor
+    object_bodies: dict
+    names: tuple
+    meshcat: Meshcat | None
+    visualizer: MeshcatVisualizer | None
+    robot_models: list  # kept alive: the robots' Systems point to them
+
+
+def robot_model(plant, arm, hand, plant_context) -> MultibodyPlant:
+    """One robot as its controller knows it: the arm on its base, the hand as one rigid
+    body on its flange (finger motion changes the model negligibly) and its ``grasp``
+    frame. It serves gravity compensation, IK and the hand's forward kinematics (the
+    cell's plant carries the grasp welds, which IK would treat as constraints)."""
+    model_plant = MultibodyPlant(0.0)
+    parser = Parser(model_plant)
+    parser.package_map().PopulateFromFolder(MODELS)
+    (model,) = parser.AddModels(os.path.join(MODELS, "robot_cell", "iiwa14.sdf"))
+    base = plant.GetFrameByName("iiwa_link_0", arm)
+    model_plant.WeldFrames(model_plant.world_frame(), model_plant.GetFrameByName("iiwa_link_0", model),
+                           base.CalcPoseInWorld(plant_context))
+    palm = plant.GetBodyByName("palm", hand)
+    M = plant.CalcSpatialInertia(plant_context, palm.body_frame(), plant.GetBodyIndices(hand))
+    lumped = model_plant.AddRigidBody("hand", model, M)
+    model_plant.WeldFrames(model_plant.GetFrameByName("iiwa_flange", model), lumped.body_frame())
+    grasp = plant.GetFrameByName("grasp", hand)
+    model_plant.AddFrame(FixedOffsetFrame("grasp", lumped.body_frame(), grasp.GetFixedPoseInBodyFrame()))
+    model_plant.mutable_gravity_field().set_gravity_vector(plant.gravity_field().gravity_vector())
+    model_plant.Finalize()
+    return model_plant
+
+
+def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
+                     commands: dict | None = None, meshcat: Meshcat | None = None,
+                     predict: bool = True) -> RobotCell:
+    """Build the Diagram of configuration ``config`` with the ESEC chain watching robot
+    ``watched``'s hand. ``commands`` maps robot name -> RobotCommand (a constant
+    command; robots without one stay idle) or -> an output port that supplies them."""
+    cell_config = scenario.configuration(config)
+    scenario.robot(watched)
+    commands = commands or {}
+    for name in commands:
+        scenario.robot(name)
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
+    parser = Parser(plant)
+    parser.package_map().PopulateFromFolder(MODELS)
+    ProcessModelDirectives(LoadModelDirectives(os.path.join(REPO, cell_config.directives)),
+                           plant, parser)
+    object_bodies = {}
+    for name in cell_config.objects:
+        if not plant.HasModelInstanceNamed(name):
+            raise ValueError(f"config {config}: no object {name!r} in {cell_config.directives}")
+        (index,) = plant.GetBodyIndices(plant.GetModelInstanceByName(name))
+        object_bodies[name] = plant.get_body(index)
+    welds = {}
+    for name, robot in scenario.robots.items():
+        hand = plant.GetModelInstanceByName(robot.hand)
+        grasp = plant.GetFrameByName("grasp", hand)
+        welds[name] = declare_grasp_welds(
+            plant, plant.GetBodyByName("palm", hand), grasp.GetFixedPoseInBodyFrame(),
+            hand_down(np.radians(robot.heading_deg)).ToRotationMatrix(), object_bodies)
+    plant.Finalize()
+    default_context = plant.CreateDefaultContext()
+
+    # perception and the ESEC chain, watching one robot's hand
+    watched_hand = plant.GetModelInstanceByName(scenario.robots[watched].hand)
+    table = plant.GetModelInstanceByName("table")
+    names = ("hand", "table", *cell_config.objects)
+    kinds = (HAND, GROUND) + (OBJECT,) * len(cell_config.objects)
+    bodies = {"hand": [plant.get_body(i) for i in plant.GetBodyIndices(watched_hand)],
+              "table": [plant.get_body(i) for i in plant.GetBodyIndices(table)],
+              **{n: [b] for n, b in object_bodies.items()}}
+    perception, _, view = add_perception(builder, plant, scene_graph, scenario.camera,
+                                         scenario.perception, names, kinds, bodies,
+                                         scenario.noise, scenario.relations)
+    chain = add_esec_chain(builder, perception.GetOutputPort("observations"), names, kinds,
+                           view, scenario.relations, scenario.camera.fps)
+    predictor = None
+    if predict:
+        from sequences.study import load_library
+        library = load_library(os.path.join(REPO, scenario.library), "esec")
+        predictor = builder.AddNamedSystem("predictor", Predictor(library, scenario.camera.fps))
+        builder.Connect(chain.accumulator.GetOutputPort("esec"), predictor.get_input_port(0))
+
+    robots, monitored, model_plants = {}, [], []
+    for name, robot in scenario.robots.items():
+        arm = plant.GetModelInstanceByName(robot.arm)
+        hand = plant.GetModelInstanceByName(robot.hand)
+        grasp = plant.GetFrameByName("grasp", hand)
+        q_home = plant.GetPositions(default_context, arm)
+        model_plant = robot_model(plant, arm, hand, default_context)
+        model_plants.append(model_plant)  # the Systems below only point to it
+        source = builder.AddNamedSystem(f"{name}_dmp_source", DmpTrajectorySource(
+            model_plant, np.radians(robot.heading_deg), q_home, scenario.motion))
+        builder.Connect(source.GetOutputPort("arm_desired_state"),
+                        plant.get_desired_state_input_port(arm))
+        builder.Connect(plant.get_state_output_port(arm), source.GetInputPort("arm_state"))
+        builder.Connect(perception.GetOutputPort("observations"), source.GetInputPort("observations"))
+        gravity = builder.AddNamedSystem(f"{name}_gravity_compensation", InverseDynamics(
+            model_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        builder.Connect(plant.get_state_output_port(arm), gravity.get_input_port_estimated_state())
+        builder.Connect(gravity.get_output_port_generalized_force(), plant.get_actuation_input_port(arm))
+        fingers = builder.AddNamedSystem(f"{name}_hand_controller", HandController())
+        builder.Connect(source.GetOutputPort("hand_command"), fingers.get_input_port(0))
+        builder.Connect(fingers.get_output_port(0), plant.get_desired_state_input_port(hand))
+        zero = builder.AddNamedSystem(f"{name}_hand_feedforward",
+                                      ConstantVectorSource(np.zeros(plant.num_actuated_dofs(hand))))
+        builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(hand))
+        command = commands.get(name, RobotCommand())
+        if isinstance(command, RobotCommand):
+            command = builder.AddNamedSystem(f"{name}_command", ConstantValueSource(
+                AbstractValue.Make(command))).get_output_port()
+        builder.Connect(command, source.GetInputPort("command"))
+        robots[name] = RobotHandles(name, arm, hand, source, grasp)
+        limits_lo = plant.GetPositionLowerLimits()[[plant.get_joint(j).position_start()
+                                                   for j in plant.GetJointIndices(arm)
+                                                   if plant.get_joint(j).num_positions() == 1]]
+        limits_hi = plant.GetPositionUpperLimits()[[plant.get_joint(j).position_start()
+                                                   for j in plant.GetJointIndices(arm)
+                                                   if plant.get_joint(j).num_positions() == 1]]
+        monitored.append(MonitoredRobot(name, source, grasp, welds[name], arm, limits_lo, limits_hi))
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat,
+            MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / scenario.camera.fps))
+    diagram = builder.Build()
+    diagram.set_name(f"robot_cell_config{config}")
+    monitor = GraspMonitor(plant, monitored, object_bodies, tolerance=scenario.grasp_tolerance)
+    return RobotCell(diagram, plant, scene_graph, robots, chain, predictor, perception,
+                     monitor, object_bodies, names, meshcat, visualizer, model_plants)
+
+
+@dataclass
+class ActionRun:
+    """The outcome of one robot action (``sequences.robot_action`` writes it as JSON)."""
+
+    action: str
+    robot: str
+    config: str
+    success: bool
+    reason: str
+    object: str
+    object_error_m: float | None
+    sim_time: float
+    wall_time: float
+    esec: object
+    prediction: object
+    grasp_offsets: list
+    status: object
+
+    @property
+    def rtf(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action: str,
+                    record: str | None = None, svg: str | None = None, settle: float = 0.5,
+                    timeout: float = 60.0, progress=None) -> ActionRun:
+    """One robot performs one action from configuration ``config``'s initial state while
+    the camera pipeline watches its hand; the other robot stays at home."""
+    import time
+    from pydrake.systems.analysis import Simulator
+    from diagrams.block_world import write_diagram_svg
+    from systems.port_types import DONE, FAILED
+
+    targets = scenario.targets(config, action)
+    meshcat = Meshcat() if record else None
+    cell = build_robot_cell(scenario, config, robot, {robot: RobotCommand(1, action, targets)},
+                            meshcat)
+    if svg:
+        write_diagram_svg(cell.diagram, svg)
+    simulator = Simulator(cell.diagram)
+    root = simulator.get_mutable_context()
+    cell.monitor.initialize(root)
+    simulator.set_monitor(cell.monitor)
+    if cell.visualizer is not None:
+        cell.visualizer.StartRecording(set_transforms_while_recording=False)
+    source = cell.robots[robot].source
+    source_context = source.GetMyContextFromRoot(root)
+    start = time.perf_counter()
+    simulator.Initialize()
+    t, end = 0.0, None
+    while cell.monitor.fault is None and t < timeout:
+        t = round(t + 0.5, 6) if end is None else end
+        simulator.AdvanceTo(t)
+        t = root.get_time()
+        status = source.GetOutputPort("status").Eval(source_context)
+        if progress:
+            progress(t, status)
+        if end is not None:
+            break
+        if status.state in (DONE, FAILED):
+            end = t + settle
+    wall = time.perf_counter() - start
+    if cell.visualizer is not None:
+        cell.visualizer.StopRecording()
+        cell.visualizer.PublishRecording()
+        os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
+        with open(record, "w") as f:
+            f.write(meshcat.StaticHtml())
+    status = source.GetOutputPort("status").Eval(source_context)
+    plant_context = cell.plant.GetMyContextFromRoot(root)
+    error = None
+    if status.goal:
+        final = cell.plant.EvalBodyPoseInWorld(
+            plant_context, cell.object_bodies[targets.object]).translation()
+        error = float(np.linalg.norm(final - np.asarray(status.goal)))
+    fault = cell.monitor.fault
+    if fault is not None:
+        reason = fault.message()
+    elif status.state != DONE:
+        reason = f"{action} did not finish within {timeout:.0f} s (state {status.state})"
+    elif error is None or error > 0.01:
+        reason = f"{targets.object} ended {error * 100:.1f} cm from its goal"
+    else:
+        reason = ""
+    acc = cell.chain.accumulator
+    esec = acc.GetOutputPort("esec").Eval(acc.GetMyContextFromRoot(root))
+    prediction = None
+    if cell.predictor is not None:
+        prediction = cell.predictor.GetOutputPort("prediction").Eval(
+            cell.predictor.GetMyContextFromRoot(root))
+    return ActionRun(action, robot, config, reason == "", reason, targets.object, error,
+                     root.get_time(), wall, esec, prediction, cell.monitor.grasp_offsets, status)
