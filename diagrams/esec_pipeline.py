@@ -47,26 +47,28 @@ def camera_view(X_WC) -> View:
 
 def add_perception(builder: DiagramBuilder, plant, scene_graph, config: CameraConfig,
                    perception: str, names, kinds, bodies: dict, noise: DepthNoiseConfig,
-                   relations: RelationParams):
+                   relations: RelationParams, prefix: str = "", sensor=None):
     """Add the perception front-end watching the scene through ``config``'s camera:
     "camera" (an RgbdSensor rendering depth + labels, then ObjectPerception) or "oracle"
     (GeometryOracle, no rendering). ``bodies`` maps every object id to its plant bodies;
-    bodies of no object (a robot's arm, the other hand) are background.
+    bodies of no object (a robot's arm, the other hand) are background. A second
+    front-end on the same camera (another hand as H) passes that camera's ``sensor``;
+    ``prefix`` keeps the systems' names apart.
     Returns (front-end system, sensor or None, the camera's View)."""
     if perception not in PERCEPTIONS:
         raise ValueError(f"unknown perception {perception!r}; valid: {', '.join(PERCEPTIONS)}")
     X_WC = config.X_PB.GetDeterministicValue() @ config.X_BC.GetDeterministicValue()
     color_camera, depth_camera = config.MakeCameras()
     intrinsics = depth_camera.core().intrinsics()
-    sensor = None
     if perception == "camera":
-        scene_graph.AddRenderer(config.renderer_name, MakeRenderEngineVtk(config.renderer_class))
-        sensor = builder.AddNamedSystem(
-            f"rgbd_sensor_{config.name}",
-            RgbdSensor(scene_graph.world_frame_id(), X_WC, color_camera, depth_camera))
-        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+        if sensor is None:
+            scene_graph.AddRenderer(config.renderer_name, MakeRenderEngineVtk(config.renderer_class))
+            sensor = builder.AddNamedSystem(
+                f"rgbd_sensor_{config.name}",
+                RgbdSensor(scene_graph.world_frame_id(), X_WC, color_camera, depth_camera))
+            builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
         label_to_row = {int(b.index()): row for row, n in enumerate(names) for b in bodies[n]}
-        front_end = builder.AddNamedSystem("object_perception", ObjectPerception(
+        front_end = builder.AddNamedSystem(f"{prefix}object_perception", ObjectPerception(
             names, kinds, label_to_row, intrinsics, X_WC, min_points=relations.min_points,
             noise=DepthNoise(noise.sigma_m, noise.dropout, noise.seed)
             if (noise.sigma_m or noise.dropout) else None,
@@ -76,7 +78,7 @@ def add_perception(builder: DiagramBuilder, plant, scene_graph, config: CameraCo
     else:
         specs = {n: [f"{plant.GetModelInstanceName(b.model_instance())}::{b.name()}"
                      for b in bodies[n]] for n in names}
-        front_end = builder.AddNamedSystem("geometry_oracle", GeometryOracle(
+        front_end = builder.AddNamedSystem(f"{prefix}geometry_oracle", GeometryOracle(
             plant, scene_graph, names, kinds, specs, camera=(intrinsics, X_WC),
             enclosure_tolerance=relations.touch_tolerance, frame_rate=config.fps))
         builder.Connect(scene_graph.get_query_output_port(), front_end.GetInputPort("query_object"))
@@ -92,12 +94,14 @@ class EsecChain:
 
 
 def add_esec_chain(builder: DiagramBuilder, observations_port, names, kinds, view: View,
-                   params: RelationParams, frame_rate: float, start_time: float = 0.0) -> EsecChain:
-    """Add Relations and EsecAccumulator fed by ``observations_port``."""
+                   params: RelationParams, frame_rate: float, start_time: float = 0.0,
+                   prefix: str = "") -> EsecChain:
+    """Add Relations and EsecAccumulator fed by ``observations_port`` (``prefix`` keeps
+    several chains' names apart)."""
     relations = builder.AddNamedSystem(
-        "relations", Relations(names, kinds, view, params, frame_rate, start_time))
+        f"{prefix}relations", Relations(names, kinds, view, params, frame_rate, start_time))
     accumulator = builder.AddNamedSystem(
-        "esec_accumulator", EsecAccumulator(names, kinds, params, frame_rate, start_time))
+        f"{prefix}esec_accumulator", EsecAccumulator(names, kinds, params, frame_rate, start_time))
     builder.Connect(observations_port, relations.get_input_port(0))
     builder.Connect(relations.GetOutputPort("relations"), accumulator.get_input_port(0))
     return EsecChain(relations, accumulator)

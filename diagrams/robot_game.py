@@ -1,0 +1,180 @@
+"""The robots' game (the paper's robot experiment, Table 2) as one Drake Diagram.
+
+    robot cell (plant, both arms and hands, camera; diagrams/robot_cell.py)
+    camera -> ObjectPerception with the left hand as H  \\   per step k of the sequence:
+           -> ObjectPerception with the right hand as H  >-- ObservationGate(k) -> Relations
+                                                         /   -> EsecAccumulator -> Predictor
+    Sequencer <- every step's prediction, both robots' status
+    Sequencer -> both robots' commands, every step's camera window
+
+Agents alternate through the sequence; the observer of step k (the other robot) watches
+the acting hand through the camera pipeline and starts step k+1 when its Predictor has
+recognised step k (ESEC or SEC mode) or when step k has ended ("none"), never before its
+own previous action has ended (systems.sequencer, the timing rule of
+systems.chain_timing). The simulator steps everything; the GraspMonitor ends a run on a
+fault. A scenario is a typed YAML file (sequences/sequence1.yaml ...).
+"""
+import dataclasses
+import os
+import time
+from dataclasses import dataclass, field
+
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from diagrams.esec_pipeline import add_esec_chain
+from diagrams.robot_cell import (REPO, add_cell_plant, add_predictor, add_robots,
+                                 add_visualizer, add_watcher, load_scenario)
+from systems.grasp_monitor import GraspMonitor
+from systems.observation_gate import ObservationGate
+from systems.sequencer import Sequencer
+from systems.sequencer_core import SequenceStep
+
+MODES = ("none", "sec", "esec")
+
+
+@dataclass
+class SequenceScenario:
+    """One sequence of Table 2: its number, the initial configuration (Figure 8), the
+    five actions in order, the agents in turn (the first acts first), the robot-cell
+    scenario it runs in, when the first action starts and how long a run may take."""
+
+    sequence: int = 1
+    config: str = "1"
+    actions: list[str] = field(default_factory=list)
+    agents: list[str] = field(default_factory=lambda: ["left", "right"])
+    cell: str = "sequences/scenes/robot_cell.yaml"
+    mode: str = "esec"
+    start_time: float = 0.5
+    timeout: float = 300.0
+
+
+def load_sequence(path: str, **overrides) -> SequenceScenario:
+    scenario = yaml_load_typed(schema=SequenceScenario, filename=path,
+                               defaults=SequenceScenario())
+    scenario = dataclasses.replace(scenario, **overrides)
+    if scenario.mode not in MODES:
+        raise ValueError(f"unknown mode {scenario.mode!r}; valid: {', '.join(MODES)}")
+    if len(scenario.agents) != 2 or len(set(scenario.agents)) != 2:
+        raise ValueError(f"{path}: agents must be two different robots, got {scenario.agents}")
+    if not scenario.actions:
+        raise ValueError(f"{path}: no actions")
+    return scenario
+
+
+@dataclass
+class RobotGame:
+    diagram: object
+    cell: object
+    robots: dict
+    sequencer: Sequencer
+    chains: list
+    predictors: list
+    monitor: GraspMonitor
+    meshcat: object
+    visualizer: object
+    robot_models: list
+
+
+def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None) -> RobotGame:
+    scenario = load_scenario(os.path.join(REPO, sequence.cell))
+    steps = [SequenceStep(action, sequence.agents[k % 2], scenario.targets(sequence.config, action))
+             for k, action in enumerate(sequence.actions)]
+    for agent in sequence.agents:
+        scenario.robot(agent)
+    builder = DiagramBuilder()
+    cell = add_cell_plant(builder, scenario, sequence.config)
+    watchers, sensor = {}, None
+    for agent in sequence.agents:
+        watchers[agent] = add_watcher(builder, cell, scenario, agent, sensor=sensor,
+                                      prefix=f"{agent}_hand_")
+        sensor = watchers[agent].sensor
+    sequencer = builder.AddNamedSystem("sequencer", Sequencer(
+        steps, sequence.mode, tuple(sequence.agents), start_time=sequence.start_time,
+        update_rate=scenario.camera.fps))
+    chains, predictors = [], []
+    library_mode = "sec" if sequence.mode == "sec" else "esec"
+    for k, step in enumerate(steps):
+        watcher = watchers[step.agent]
+        gate = builder.AddNamedSystem(f"step{k}_gate", ObservationGate(k))
+        builder.Connect(watcher.perception.GetOutputPort("observations"), gate.GetInputPort("observations"))
+        builder.Connect(sequencer.GetOutputPort("windows"), gate.GetInputPort("windows"))
+        chain = add_esec_chain(builder, gate.GetOutputPort("observations"), watcher.names,
+                               watcher.kinds, watcher.view, scenario.relations,
+                               scenario.camera.fps, prefix=f"step{k}_")
+        predictor = add_predictor(builder, scenario, chain.accumulator.GetOutputPort("esec"),
+                                  library_mode, name=f"step{k}_predictor")
+        builder.Connect(predictor.GetOutputPort("prediction"), sequencer.GetInputPort(f"prediction_{k}"))
+        chains.append(chain)
+        predictors.append(predictor)
+    observations = watchers[sequence.agents[0]].perception.GetOutputPort("observations")
+    robots, monitored, models = add_robots(
+        builder, cell, scenario, observations,
+        {agent: sequencer.GetOutputPort(f"{agent}_command") for agent in sequence.agents})
+    for agent in sequence.agents:
+        builder.Connect(robots[agent].source.GetOutputPort("status"),
+                        sequencer.GetInputPort(f"{agent}_status"))
+    visualizer = add_visualizer(builder, cell, scenario, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(f"robot_game_sequence{sequence.sequence}_{sequence.mode}")
+    monitor = GraspMonitor(cell.plant, monitored, cell.object_bodies,
+                           tolerance=scenario.grasp_tolerance)
+    return RobotGame(diagram, cell, robots, sequencer, chains, predictors, monitor, meshcat,
+                     visualizer, models)
+
+
+@dataclass
+class GameRun:
+    sequence: SequenceScenario
+    report: object
+    fault: object
+    sim_time: float
+    wall_time: float
+    esecs: list
+
+    @property
+    def rtf(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+def simulate_game(sequence: SequenceScenario, record: str | None = None,
+                  svg: str | None = None, progress=None) -> GameRun:
+    """Run the sequence until its last action ends, a fault ends it, or the timeout."""
+    from diagrams.block_world import write_diagram_svg
+    meshcat = Meshcat() if record else None
+    game = build_robot_game(sequence, meshcat)
+    if svg:
+        write_diagram_svg(game.diagram, svg)
+    simulator = Simulator(game.diagram)
+    root = simulator.get_mutable_context()
+    game.monitor.initialize(root)
+    simulator.set_monitor(game.monitor)
+    if game.visualizer is not None:
+        game.visualizer.StartRecording(set_transforms_while_recording=False)
+    sequencer_context = game.sequencer.GetMyContextFromRoot(root)
+    start = time.perf_counter()
+    simulator.Initialize()
+    t = 0.0
+    while t < sequence.timeout and game.monitor.fault is None:
+        t = min(sequence.timeout, t + 1.0)
+        simulator.AdvanceTo(t)
+        t = root.get_time()
+        report = game.sequencer.GetOutputPort("report").Eval(sequencer_context)
+        if progress:
+            progress(t, report)
+        if report.finished or report.failure is not None:
+            simulator.AdvanceTo(t + 0.5)
+            break
+    wall = time.perf_counter() - start
+    if game.visualizer is not None:
+        game.visualizer.StopRecording()
+        game.visualizer.PublishRecording()
+        os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
+        with open(record, "w") as f:
+            f.write(meshcat.StaticHtml())
+    report = game.sequencer.GetOutputPort("report").Eval(sequencer_context)
+    esecs = [c.accumulator.GetOutputPort("esec").Eval(c.accumulator.GetMyContextFromRoot(root))
+             for c in game.chains]
+    return GameRun(sequence, report, game.monitor.fault, root.get_time(), wall, esecs)

@@ -1,0 +1,153 @@
+"""Two robots play the paper's game: a five-action sequence, each predicting the other.
+
+    python -m sequences.run SCENARIO.yaml [--mode none|sec|esec] [--record DIR]
+                            [--json OUT.json]
+
+SCENARIO is a sequence file (sequences/sequence1.yaml ... sequence3.yaml: Table 2's
+three sequences on the configurations of Figure 8). The whole game runs in one Diagram
+stepped by the simulator (diagrams/robot_game.py): the acting robot does its action,
+the other watches it through the camera pipeline and starts the next action when its
+Predictor recognises the current one (``esec`` / ``sec``) or when it ends (``none``),
+never before its own previous action has ended.
+
+Writes ``{"sequence", "mode", "completion_time", "no_prediction_time", "P", "actions":
+[{"name", "agent", "start", "end", "predicted", "predicted_at"}], "recognition_errors",
+"failure", "rtf"}``: ``completion_time`` runs from the first action's start to the last
+action's end, ``no_prediction_time`` is the sum of the actions' own durations (the
+sequence played one action after the other: what ``--mode none`` takes), ``P = (1 -
+completion / no_prediction) * 100``. With ``--record DIR``: DIR/game.html (Meshcat),
+DIR/diagram.svg and DIR/timeline.png (the paper's Figure 4, top). A fault (a failed
+action) ends the run with a report (which action, why, when); the files are still
+written and the exit status is 1. Bad input: exit status 2 and one line.
+"""
+import argparse
+import os
+import sys
+
+from diagrams.robot_game import MODES, load_sequence, simulate_game
+from sequences.encode import write_json_atomically
+
+EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="python -m sequences.run", description=__doc__.split("\n\n")[0])
+    p.add_argument("scenario", help="a sequence file, e.g. sequences/sequence1.yaml")
+    p.add_argument("--mode", default=None, help="none, sec or esec (default: the file's)")
+    p.add_argument("--record", metavar="DIR", help="Meshcat recording, Diagram SVG, timeline PNG")
+    p.add_argument("--json", metavar="OUT.json", help="the result as JSON")
+    return p.parse_args(argv)
+
+
+def game_json(run) -> dict:
+    report = run.report.to_json()
+    actions = report["actions"]
+    durations = [a["end"] - a["start"] for a in actions if a["start"] is not None and a["end"] is not None]
+    completion = None
+    if report["finished"]:
+        completion = max(a["end"] for a in actions) - actions[0]["start"]
+    no_prediction = sum(durations) if report["finished"] else None
+    P = (1.0 - completion / no_prediction) * 100.0 if completion and no_prediction else None
+    failure = report["failure"]
+    if run.fault is not None and failure is None:
+        failure = {"what": run.fault.what, "object": run.fault.object, "t": round(run.fault.t, 3),
+                   "reason": run.fault.message()}
+    return {"sequence": run.sequence.sequence, "mode": run.sequence.mode,
+            "actions_in_order": list(run.sequence.actions),
+            "completion_time": None if completion is None else round(completion, 3),
+            "no_prediction_time": None if no_prediction is None else round(no_prediction, 3),
+            "P": None if P is None else round(P, 2),
+            "actions": actions, "recognition_errors": report["recognition_errors"],
+            "failure": failure, "finished": report["finished"],
+            "sim_time": round(run.sim_time, 3), "wall_time": round(run.wall_time, 2),
+            "rtf": round(run.rtf, 3), "esecs": [e.to_json() for e in run.esecs]}
+
+
+def plot_timeline(result: dict, path: str) -> None:
+    """Figure 4 (top) style: one row per agent, a bar per action, an arrow where the
+    observer acted on its prediction."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    agents = []
+    for a in result["actions"]:
+        if a["agent"] not in agents:
+            agents.append(a["agent"])
+    fig, ax = plt.subplots(figsize=(10, 2.6))
+    for a in result["actions"]:
+        if a["start"] is None:
+            continue
+        row = agents.index(a["agent"])
+        end = a["end"] if a["end"] is not None else result["sim_time"]
+        ax.barh(row, end - a["start"], left=a["start"], height=0.5,
+                color="0.2" if row == 0 else "#d43f8d")
+        ax.text(0.5 * (a["start"] + end), row, a["name"], color="white", ha="center",
+                va="center", fontsize=8)
+        if a["predicted_at"] is not None:
+            other = 1 - row
+            ax.annotate("", xy=(a["predicted_at"], other - 0.3), xytext=(a["predicted_at"], row),
+                        arrowprops=dict(arrowstyle="->", linestyle="--", color="tab:blue"))
+    ax.set_yticks(range(len(agents)), [f"{g} robot" for g in agents])
+    ax.set_xlabel("time [s]")
+    title = f"sequence {result['sequence']}, {result['mode']}"
+    if result["completion_time"] is not None:
+        title += f": {result['completion_time']:.1f} s (P {result['P']:.1f})"
+    ax.set_title(title)
+    ax.invert_yaxis()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run(path: str, mode: str | None = None, record: str | None = None,
+        json_path: str | None = None, progress=None) -> dict:
+    overrides = {} if mode is None else {"mode": mode}
+    sequence = load_sequence(path, **overrides)
+    html = os.path.join(record, "game.html") if record else None
+    svg = os.path.join(record, "diagram.svg") if record else None
+    result = game_json(simulate_game(sequence, record=html, svg=svg, progress=progress))
+    if record:
+        plot_timeline(result, os.path.join(record, "timeline.png"))
+    if json_path:
+        write_json_atomically(json_path, result)
+    return result
+
+
+def main(argv=None) -> int:
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        if args.mode is not None and args.mode not in MODES:
+            raise ValueError(f"unknown mode {args.mode!r}; valid: {', '.join(MODES)}")
+        load_sequence(args.scenario, **({} if args.mode is None else {"mode": args.mode}))
+    except (ValueError, OSError, RuntimeError) as error:
+        print(f"run: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    def progress(t, report):
+        done = sum(1 for e in report.state.end if e is not None)
+        print(f"\r  t={t:5.1f} s  actions done {done}/{len(report.state.end)}", end="",
+              file=sys.stderr, flush=True)
+
+    result = run(args.scenario, args.mode, args.record, args.json, progress)
+    print(file=sys.stderr)
+    print(f"sequence {result['sequence']} ({', '.join(result['actions_in_order'])}), mode {result['mode']}")
+    for a in result["actions"]:
+        pred = f"predicted {a['predicted']} at {a['predicted_at']:.1f} s" if a["predicted"] else "not predicted"
+        span = (f"{a['start']:6.1f} - {a['end']:6.1f} s" if a["end"] is not None
+                else "not finished" if a["start"] is not None else "not started")
+        print(f"  {a['name']:11} {a['agent']:5} {span}  {pred}")
+    if result["completion_time"] is not None:
+        print(f"  completion {result['completion_time']:.1f} s, without prediction "
+              f"{result['no_prediction_time']:.1f} s, P {result['P']:.1f}")
+    for e in result["recognition_errors"]:
+        print(f"  recognition error: {e}")
+    if result["failure"]:
+        print(f"  FAILED: {result['failure']}")
+    print(f"  real-time factor {result['rtf']:.2f}")
+    if args.record:
+        print(f"  recordings in {args.record}/ (game.html, diagram.svg, timeline.png)")
+    return 0 if result["finished"] and not result["failure"] else EXIT_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,13 @@
+# Table 2, sequence 2: push, put_on_top, shake, hide, take_down, on the paper's configuration 2
+# (Figure 8: configuration 1 for sequence 1, configuration 2 for sequences 2 and 3).
+# The two robots take turns, the left one first; each watches the other through the
+# camera and starts its next action when it has recognised the current one.
+#   python -m sequences.run sequences/sequence2.yaml [--mode none|sec|esec]
+sequence: 2
+config: "2"
+actions: [push, put_on_top, shake, hide, take_down]
+agents: [left, right]
+cell: sequences/scenes/robot_cell.yaml
+mode: esec
+start_time: 0.5
+timeout: 300.0

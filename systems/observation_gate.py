@@ -1,0 +1,75 @@
+"""``ObservationGate``: one step of the robots' game sees the camera only while it lasts.
+
+In the game each action gets an event chain of its own, watched by the other robot. The
+gate passes the perception's observations to that action's chain from the moment the
+action starts until it ends and, outside that window, the same frames with the hand
+unseen: the accumulator makes no column while the hand is not seen, so the chain starts
+when the action does and stands still after it (systems.esec_core).
+
+Input ``observations`` (ObjectObservations) and ``windows`` (a tuple of (start, end) per
+step, None where not yet known, as the Sequencer outputs them); output ``observations``.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from systems.port_types import HAND, ObjectObservations
+
+
+def _empty_observations() -> ObjectObservations:
+    return ObjectObservations(0.0, 0, (), (), np.zeros((0, 6)), np.zeros(0, bool), np.zeros(0, bool))
+
+
+def open_at(window, t: float) -> bool:
+    """Whether ``t`` lies in ``window`` = (start, end); None start: not started; None
+    end: still going."""
+    if window is None or window[0] is None or t < window[0]:
+        return False
+    return window[1] is None or t <= window[1]
+
+
+def without_hand(observations: ObjectObservations) -> ObjectObservations:
+    """The frame with the hand unseen."""
+    rows = [i for i, k in enumerate(observations.kinds) if k == HAND]
+    visible = observations.visible.copy()
+    boxes = observations.boxes.copy()
+    visible[rows] = False
+    boxes[rows] = np.nan
+    clouds = observations.clouds
+    if clouds is not None:
+        clouds = tuple(np.zeros((0, 3)) if i in rows else c for i, c in enumerate(clouds))
+    return replace(observations, visible=visible, boxes=boxes, clouds=clouds)
+
+
+class ObservationGate(LeafSystem):
+    """Passes step ``step``'s frames while its window is open.
+
+    .. pydrake_system::
+
+        name: ObservationGate
+        input_ports:
+        - observations
+        - windows
+        output_ports:
+        - observations
+    """
+
+    def __init__(self, step: int):
+        super().__init__()
+        self._step = int(step)
+        self.DeclareAbstractInputPort("observations", AbstractValue.Make(_empty_observations()))
+        self.DeclareAbstractInputPort("windows", AbstractValue.Make(()))
+        self.DeclareAbstractOutputPort("observations",
+                                       lambda: AbstractValue.Make(_empty_observations()),
+                                       self._CalcObservations)
+
+    def _CalcObservations(self, context, output):
+        observations = self.get_input_port(0).Eval(context)
+        windows = self.get_input_port(1).Eval(context)
+        window = windows[self._step] if self._step < len(windows) else None
+        output.set_value(observations if open_at(window, observations.t)
+                         else without_hand(observations))
