@@ -176,19 +176,21 @@ def robot_model(plant, arm, hand, plant_context) -> MultibodyPlant:
     return model_plant
 
 
-def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
-                     commands: dict | None = None, meshcat: Meshcat | None = None,
-                     predict: bool = True) -> RobotCell:
-    """Build the Diagram of configuration ``config`` with the ESEC chain watching robot
-    ``watched``'s hand. ``commands`` maps robot name -> RobotCommand (a constant
-    command; robots without one stay idle) or -> an output port that supplies them."""
-    cell_config = scenario.configuration(config)
-    scenario.robot(watched)
-    commands = commands or {}
-    for name in commands:
-        scenario.robot(name)
+@dataclass
+class CellPlant:
+    """The cell's finalized plant and what the builders need of it."""
 
-    builder = DiagramBuilder()
+    plant: MultibodyPlant
+    scene_graph: object
+    object_bodies: dict
+    welds: dict            # robot -> object -> weld constraint id
+    objects: tuple
+
+
+def add_cell_plant(builder, scenario: RobotCellScenario, config: str) -> CellPlant:
+    """The plant of configuration ``config``, with a (switched-off) grasp weld for every
+    hand and object."""
+    cell_config = scenario.configuration(config)
     plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     parser = Parser(plant)
     parser.package_map().PopulateFromFolder(MODELS)
@@ -208,28 +210,55 @@ def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
             plant, plant.GetBodyByName("palm", hand), grasp.GetFixedPoseInBodyFrame(),
             hand_down(np.radians(robot.heading_deg)).ToRotationMatrix(), object_bodies)
     plant.Finalize()
-    default_context = plant.CreateDefaultContext()
+    return CellPlant(plant, scene_graph, object_bodies, welds, tuple(cell_config.objects))
 
-    # perception and the ESEC chain, watching one robot's hand
-    watched_hand = plant.GetModelInstanceByName(scenario.robots[watched].hand)
+
+@dataclass
+class Watcher:
+    """A camera pipeline with one robot's hand as H."""
+
+    perception: object
+    sensor: object
+    view: object
+    names: tuple
+    kinds: tuple
+
+
+def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched: str,
+                sensor=None, prefix: str = "") -> Watcher:
+    """Perception of the cell's objects with robot ``watched``'s hand as H (the other
+    robot and both arms are background); a second watcher shares the first's sensor."""
+    plant = cell.plant
+    hand = plant.GetModelInstanceByName(scenario.robot(watched).hand)
     table = plant.GetModelInstanceByName("table")
-    names = ("hand", "table", *cell_config.objects)
-    kinds = (HAND, GROUND) + (OBJECT,) * len(cell_config.objects)
-    bodies = {"hand": [plant.get_body(i) for i in plant.GetBodyIndices(watched_hand)],
+    names = ("hand", "table", *cell.objects)
+    kinds = (HAND, GROUND) + (OBJECT,) * len(cell.objects)
+    bodies = {"hand": [plant.get_body(i) for i in plant.GetBodyIndices(hand)],
               "table": [plant.get_body(i) for i in plant.GetBodyIndices(table)],
-              **{n: [b] for n, b in object_bodies.items()}}
-    perception, _, view = add_perception(builder, plant, scene_graph, scenario.camera,
-                                         scenario.perception, names, kinds, bodies,
-                                         scenario.noise, scenario.relations)
-    chain = add_esec_chain(builder, perception.GetOutputPort("observations"), names, kinds,
-                           view, scenario.relations, scenario.camera.fps)
-    predictor = None
-    if predict:
-        from sequences.study import load_library
-        library = load_library(os.path.join(REPO, scenario.library), "esec")
-        predictor = builder.AddNamedSystem("predictor", Predictor(library, scenario.camera.fps))
-        builder.Connect(chain.accumulator.GetOutputPort("esec"), predictor.get_input_port(0))
+              **{n: [b] for n, b in cell.object_bodies.items()}}
+    perception, sensor, view = add_perception(builder, plant, cell.scene_graph, scenario.camera,
+                                              scenario.perception, names, kinds, bodies,
+                                              scenario.noise, scenario.relations,
+                                              prefix=prefix, sensor=sensor)
+    return Watcher(perception, sensor, view, names, kinds)
 
+
+def add_predictor(builder, scenario: RobotCellScenario, esec_port, mode: str = "esec",
+                  name: str = "predictor") -> Predictor:
+    """A Predictor with the block-world library (``scenario.library``, ESEC or SEC)."""
+    from sequences.study import load_library
+    library = load_library(os.path.join(REPO, scenario.library), mode)
+    predictor = builder.AddNamedSystem(name, Predictor(library, scenario.camera.fps))
+    builder.Connect(esec_port, predictor.get_input_port(0))
+    return predictor
+
+
+def add_robots(builder, cell: CellPlant, scenario: RobotCellScenario, observations_port,
+               commands: dict):
+    """Both robots: DMP source, gravity compensation, hand controller, command. Returns
+    (handles by name, the monitor's view of them, the robot models kept alive)."""
+    plant = cell.plant
+    default_context = plant.CreateDefaultContext()
     robots, monitored, model_plants = {}, [], []
     for name, robot in scenario.robots.items():
         arm = plant.GetModelInstanceByName(robot.arm)
@@ -243,7 +272,7 @@ def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
         builder.Connect(source.GetOutputPort("arm_desired_state"),
                         plant.get_desired_state_input_port(arm))
         builder.Connect(plant.get_state_output_port(arm), source.GetInputPort("arm_state"))
-        builder.Connect(perception.GetOutputPort("observations"), source.GetInputPort("observations"))
+        builder.Connect(observations_port, source.GetInputPort("observations"))
         gravity = builder.AddNamedSystem(f"{name}_gravity_compensation", InverseDynamics(
             model_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
         builder.Connect(plant.get_state_output_port(arm), gravity.get_input_port_estimated_state())
@@ -260,24 +289,50 @@ def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
                 AbstractValue.Make(command))).get_output_port()
         builder.Connect(command, source.GetInputPort("command"))
         robots[name] = RobotHandles(name, arm, hand, source, grasp)
-        limits_lo = plant.GetPositionLowerLimits()[[plant.get_joint(j).position_start()
-                                                   for j in plant.GetJointIndices(arm)
-                                                   if plant.get_joint(j).num_positions() == 1]]
-        limits_hi = plant.GetPositionUpperLimits()[[plant.get_joint(j).position_start()
-                                                   for j in plant.GetJointIndices(arm)
-                                                   if plant.get_joint(j).num_positions() == 1]]
-        monitored.append(MonitoredRobot(name, source, grasp, welds[name], arm, limits_lo, limits_hi))
+        arm_q = [plant.get_joint(j).position_start() for j in plant.GetJointIndices(arm)
+                 if plant.get_joint(j).num_positions() == 1]
+        monitored.append(MonitoredRobot(name, source, grasp, cell.welds[name], arm,
+                                        plant.GetPositionLowerLimits()[arm_q],
+                                        plant.GetPositionUpperLimits()[arm_q]))
+    return robots, monitored, model_plants
 
-    visualizer = None
-    if meshcat is not None:
-        visualizer = MeshcatVisualizer.AddToBuilder(
-            builder, scene_graph, meshcat,
-            MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / scenario.camera.fps))
+
+def add_visualizer(builder, cell: CellPlant, scenario: RobotCellScenario, meshcat):
+    if meshcat is None:
+        return None
+    return MeshcatVisualizer.AddToBuilder(
+        builder, cell.scene_graph, meshcat,
+        MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / scenario.camera.fps))
+
+
+def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
+                     commands: dict | None = None, meshcat: Meshcat | None = None,
+                     predict: bool = True) -> RobotCell:
+    """Build the Diagram of configuration ``config`` with the ESEC chain watching robot
+    ``watched``'s hand. ``commands`` maps robot name -> RobotCommand (a constant
+    command; robots without one stay idle) or -> an output port that supplies them."""
+    scenario.robot(watched)
+    commands = commands or {}
+    for name in commands:
+        scenario.robot(name)
+    builder = DiagramBuilder()
+    cell = add_cell_plant(builder, scenario, config)
+    watcher = add_watcher(builder, cell, scenario, watched)
+    chain = add_esec_chain(builder, watcher.perception.GetOutputPort("observations"),
+                           watcher.names, watcher.kinds, watcher.view, scenario.relations,
+                           scenario.camera.fps)
+    predictor = (add_predictor(builder, scenario, chain.accumulator.GetOutputPort("esec"))
+                 if predict else None)
+    robots, monitored, model_plants = add_robots(
+        builder, cell, scenario, watcher.perception.GetOutputPort("observations"), commands)
+    visualizer = add_visualizer(builder, cell, scenario, meshcat)
     diagram = builder.Build()
     diagram.set_name(f"robot_cell_config{config}")
-    monitor = GraspMonitor(plant, monitored, object_bodies, tolerance=scenario.grasp_tolerance)
-    return RobotCell(diagram, plant, scene_graph, robots, chain, predictor, perception,
-                     monitor, object_bodies, names, meshcat, visualizer, model_plants)
+    monitor = GraspMonitor(cell.plant, monitored, cell.object_bodies,
+                           tolerance=scenario.grasp_tolerance)
+    return RobotCell(diagram, cell.plant, cell.scene_graph, robots, chain, predictor,
+                     watcher.perception, monitor, cell.object_bodies, watcher.names, meshcat,
+                     visualizer, model_plants)
 
 
 @dataclass

@@ -79,7 +79,7 @@ def plot_timeline(result: dict, path: str) -> None:
             continue
         row = agents.index(a["agent"])
         end = a["end"] if a["end"] is not None else result["sim_time"]
-        ax.barh(row, end - a["start"], left=a["start"], height=0.5,
+        ax.barh(row, end - a["start"], left=a["start"], height=0.5, edgecolor="white",
                 color="0.2" if row == 0 else "#d43f8d")
         ax.text(0.5 * (a["start"] + end), row, a["name"], color="white", ha="center",
                 va="center", fontsize=8)

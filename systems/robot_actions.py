@@ -63,14 +63,16 @@ class MotionParams:
     the ESEC's resolution: a column needs 0.5 s, a DSR a third of a second); the hand
     takes ``open_seconds`` to open (the paper's slow hand) and ``close_seconds`` to close
     from its preshape (see RobotPlan.aperture), starting ``close_lead`` seconds before the
-    approach ends; the grasp holds from when both have come to rest.
+    hand slows down at the end of the approach (below SLOW_SPEED: from then on the ESEC
+    sees it as stable, and a touch must come first, or it makes a column of its own);
+    the grasp holds from when both have come to rest.
     ``sample_spacing`` m between IK samples along a path."""
 
     average_speed: float = 0.09
     min_piece_seconds: float = 1.2
     open_seconds: float = 1.6
-    close_seconds: float = 0.8
-    close_lead: float = 1.5
+    close_seconds: float = 0.6
+    close_lead: float = 0.27
     sample_spacing: float = 0.01
 
 
@@ -83,8 +85,10 @@ def perceived_centre(name: str, box) -> np.ndarray:
                      box[5] - 0.5 * object_size(name)[2]])
 
 
-def object_goal(action: str, targets: ActionTargets, centres: dict) -> np.ndarray:
-    """Where the taken object's centre is to end up."""
+def object_goal(action: str, targets: ActionTargets, centres: dict,
+                heading: float = 0.0) -> np.ndarray:
+    """Where the taken object's centre is to end up (a push's ``by`` is in the acting
+    robot's frame: forward along ``heading``, then left)."""
     obj = targets.object
     c = centres[obj]
     h = object_size(obj)[2]
@@ -97,7 +101,9 @@ def object_goal(action: str, targets: ActionTargets, centres: dict) -> np.ndarra
         under = centres[targets.onto]
         return np.array([under[0], under[1], 0.5 * h])
     if action == "push":
-        return c + np.array([targets.by[0], targets.by[1], 0.0])
+        cos, sin = np.cos(heading), np.sin(heading)
+        forward, left = targets.by
+        return c + np.array([cos * forward - sin * left, sin * forward + cos * left, 0.0])
     if action == "shake":
         return c.copy()
     raise ValueError(f"unknown action {action!r}; valid: {', '.join(ACTIONS)}")
@@ -129,16 +135,23 @@ def replay(motion: str, start, goal, heading: float) -> tuple[np.ndarray, np.nda
         yaw = heading
     c, s = np.cos(yaw), np.sin(yaw)
     R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])  # task frame -> world
-    # At tau a DMP with a new goal still lags it by a few per cent of the change (3.4 %
-    # with these gains) and closes the rest slowly, which would read as a stop of its
-    # own in the ESEC; the replay ends at tau and that remainder is spread over the
-    # whole path, smoothly.
+    # The DMP is replayed as demonstrated and scaled along each task-frame axis to the
+    # new displacement (the spatial scaling of Ijspeert et al. 2013): the path keeps its
+    # shape, a final vertical descent stays vertical. Axes the demonstration does not
+    # move along (a shake's, a hide's height) keep their demonstrated excursions, and
+    # what remains of the displacement there is spread smoothly over the motion. (A
+    # Pastor-form DMP given the new goal directly lags it by 3.4 % of the change at tau
+    # and closes the rest slowly: a slow sideways creep just as the hand comes down.)
     dmp = learned_dmp(motion)
-    rolled = dmp_core.rollout(dmp, start=R.T @ start, goal=R.T @ goal, tau=dmp.tau,
-                              dt=1.0 / 200.0)
+    rolled = dmp_core.rollout(dmp, tau=dmp.tau, dt=1.0 / 200.0)
     times = np.asarray(rolled.times)
-    positions = np.asarray(rolled.positions) @ R.T
-    positions = positions + np.outer(min_jerk(times / times[-1]), goal - positions[-1])
+    shown = np.asarray(rolled.positions) - demo.positions[0]
+    d_demo, d = shown[-1], R.T @ (goal - start)
+    moves = np.abs(d_demo) > 0.01
+    scale = np.where(moves, d / np.where(moves, d_demo, 1.0), 1.0)
+    task = shown * scale
+    task = task + np.outer(min_jerk(times / times[-1]), d - task[-1])
+    positions = start + task @ R.T
     kind, t0, _ = demo.pieces[-1]
     pieces = demo.pieces[:-1] + ((kind, t0, float(times[-1])),)
     return times, positions, pieces
@@ -195,7 +208,7 @@ def plan_cartesian(action: str, targets: ActionTargets, boxes: dict, hand_start,
     obj = targets.object
     offset = grasp_offset(obj)
     grasp = centres[obj] + offset
-    goal = object_goal(action, targets, centres)
+    goal = object_goal(action, targets, centres, heading)
     release = goal + offset
     hand_start = np.asarray(hand_start, float)
     phases: list[Phase] = []
@@ -247,12 +260,13 @@ class RobotPlan:
         while it leaves; on the way in it preshapes to the object's width plus
         PRESHAPE_GAP on each side, as a reaching person's hand does (so the pads come
         down close around the object, but not touching it); it closes to ``squeeze`` inside the faces, so that the
-        pads press on them, starting ``close_lead`` before the arm comes to rest so that
-        the touch is seen as the hand settles (a pause before it would be a column of
-        its own in the ESEC)."""
+        pads press on them, starting ``close_lead`` before the hand slows down at the end
+        of the approach so that the touch is seen as the hand settles (a pause before it
+        would be a column of its own in the ESEC)."""
         grasp, preshape = self.width - self.squeeze, self.width + 2.0 * PRESHAPE_GAP
         approach_end = self.phase_end("move", "approach")
-        knots = ((0.0, OPEN_APERTURE), (0.5 * approach_end, preshape))
+        knots = ((0.0, OPEN_APERTURE),
+                 (min(0.5 * approach_end, self.phase_start("close")), preshape))
         for kind, _, t0, t1 in self.phases:
             if kind == "close":
                 knots += ((t0, preshape), (t1, grasp))
@@ -291,6 +305,18 @@ class RobotPlan:
         raise KeyError(kind)
 
 
+SLOW_SPEED = 0.03  # m/s: slower, the hand moves less than the ESEC's 1 cm in its 1/3 s window
+
+
+def _slow_from(t, clock_at_t, clock, points) -> float:
+    """When a timed piece's hand speed drops below SLOW_SPEED for good (the time the
+    ESEC starts to see it as stable). ``clock_at_t``: the DMP clock reached at ``t``."""
+    p = np.column_stack([np.interp(clock_at_t, clock - clock[0], points[:, i]) for i in range(3)])
+    speed = np.linalg.norm(np.gradient(p, t, axis=0), axis=1)
+    fast = np.flatnonzero(speed >= SLOW_SPEED)
+    return float(t[fast[-1]]) if fast.size else 0.0
+
+
 def time_plan(cartesian: CartesianPlan, solve_ik, time_path, q_start,
               params: MotionParams = MotionParams(), rate: float = 100.0) -> RobotPlan:
     """IK and toppra for every piece of ``cartesian``; holds keep the arm still.
@@ -304,8 +330,9 @@ def time_plan(cartesian: CartesianPlan, solve_ik, time_path, q_start,
     """
     q_now = np.asarray(q_start, float)
     times, qs, vs = [np.array([0.0])], [q_now[None, :]], [np.zeros((1, q_now.size))]
-    phases, t = [], 0.0
+    phases, t, settling = [], 0.0, 0.0
     for phase in cartesian.phases:
+        lead = phase.lead
         if phase.kind == "move":
             clock, points = sample_path(phase.times, phase.positions, params.sample_spacing)
             q_path = solve_ik(points, q_now)
@@ -315,18 +342,26 @@ def time_plan(cartesian: CartesianPlan, solve_ik, time_path, q_start,
             n = max(2, int(np.ceil(timed.duration * rate)) + 1)
             local = np.linspace(0.0, timed.duration, n)[1:]
             times.append(t + local)
-            qs.append(np.atleast_2d(timed.value(local))[:, :q_now.size])
+            states = np.atleast_2d(timed.value(local))
+            qs.append(states[:, :q_now.size])
             vs.append(np.atleast_2d(timed.velocity(local))[:, :q_now.size])
             q_now = qs[-1][-1]
             seconds = timed.duration
+            settling = seconds - _slow_from(local, states[:, q_now.size], clock, points)
         else:
-            seconds = max(phase.seconds - phase.lead, 0.0)   # the arm holds still meanwhile
-            n = max(2, int(np.ceil(seconds * rate)) + 1)
-            local = np.linspace(0.0, seconds, n)[1:]
-            times.append(t + local)
-            qs.append(np.repeat(q_now[None, :], local.size, axis=0))
-            vs.append(np.zeros((local.size, q_now.size)))
-        phases.append((phase.kind, phase.motion, t - phase.lead, t + seconds))
+            if phase.kind == "close":
+                lead += settling  # counted from when the hand slows down, not stops
+            seconds = max(phase.seconds - lead, 0.0)   # the arm holds still meanwhile
+            if seconds > 0.0:
+                n = max(2, int(np.ceil(seconds * rate)) + 1)
+                local = np.linspace(0.0, seconds, n)[1:]
+                times.append(t + local)
+                qs.append(np.repeat(q_now[None, :], local.size, axis=0))
+                vs.append(np.zeros((local.size, q_now.size)))
+            phases.append((phase.kind, phase.motion, t - lead, t - lead + phase.seconds))
+            t += seconds
+            continue
+        phases.append((phase.kind, phase.motion, t, t + seconds))
         t += seconds
     return RobotPlan(cartesian.action, cartesian.object, cartesian.width, cartesian.goal,
                      cartesian.start_centre, np.concatenate(times), np.vstack(qs),

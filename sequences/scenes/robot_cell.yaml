@@ -11,7 +11,7 @@ configurations:
     directives: models/robot_cell/config1.dmd.yaml
     objects: [block_1, block_2, block_3, box_1, box_2, box_3, box_4]
     actions:
-      take_down: { object: block_1, to: [0.0, 0.13] }
+      take_down: { object: block_1, to: [0.0, 0.0] }
       hide: { object: box_3, onto: block_3 }
       shake: { object: block_2 }
       push: { object: box_4, by: [0.08, 0.0] }
@@ -22,7 +22,7 @@ configurations:
     actions:
       take_down: { object: block_1, to: [0.0, -0.13] }
       hide: { object: box_3, onto: block_3 }
-      shake: { object: block_3 }
+      shake: { object: box_4 }
       push: { object: box_4, by: [0.08, 0.0] }
       put_on_top: { object: block_2, onto: box_2 }
 robots:
@@ -62,8 +62,8 @@ motion:
   average_speed: 0.09
   min_piece_seconds: 1.2
   open_seconds: 1.6
-  close_seconds: 0.8
-  close_lead: 1.5
+  close_seconds: 0.6
+  close_lead: 0.27
   sample_spacing: 0.01
 grasp_tolerance: 0.015
 library: libraries/block_world_esec.json
