@@ -244,10 +244,18 @@ def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched: 
 
 
 def add_predictor(builder, scenario: RobotCellScenario, esec_port, mode: str = "esec",
-                  name: str = "predictor") -> Predictor:
-    """A Predictor with the block-world library (``scenario.library``, ESEC or SEC)."""
+                  name: str = "predictor", classes=None) -> Predictor:
+    """A Predictor with the block-world library (``scenario.library``, ESEC or SEC),
+    restricted to ``classes`` when given (its calibrated thresholds are kept)."""
     from sequences.study import load_library
     library = load_library(os.path.join(REPO, scenario.library), mode)
+    if classes is not None:
+        unknown = set(classes) - set(library.classes)
+        if unknown:
+            raise ValueError(f"the library has no class {', '.join(sorted(unknown))}")
+        keep = tuple(c for c in library.classes if c in classes)
+        library = dataclasses.replace(library, classes=keep,
+                                      templates={c: library.templates[c] for c in keep})
     predictor = builder.AddNamedSystem(name, Predictor(library, scenario.camera.fps))
     builder.Connect(esec_port, predictor.get_input_port(0))
     return predictor

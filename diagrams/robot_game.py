@@ -10,7 +10,9 @@
 Agents alternate through the sequence; the observer of step k (the other robot) watches
 the acting hand through the camera pipeline and starts step k+1 when its Predictor has
 recognised step k (ESEC or SEC mode) or when step k has ended ("none"), never before its
-own previous action has ended (systems.sequencer, the timing rule of
+own previous action has ended. As in the paper's game, the observer chooses among the
+actions not yet done: step k's Predictor holds the block-world templates of those
+classes only (with the library's calibrated thresholds) (systems.sequencer, the timing rule of
 systems.chain_timing). The simulator steps everything; the GraspMonitor ends a run on a
 fault. A scenario is a typed YAML file (sequences/sequence1.yaml ...).
 """
@@ -104,8 +106,10 @@ def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None)
         chain = add_esec_chain(builder, gate.GetOutputPort("observations"), watcher.names,
                                watcher.kinds, watcher.view, scenario.relations,
                                scenario.camera.fps, prefix=f"step{k}_")
+        # the observer knows the game: step k is one of the actions not yet done
         predictor = add_predictor(builder, scenario, chain.accumulator.GetOutputPort("esec"),
-                                  library_mode, name=f"step{k}_predictor")
+                                  library_mode, name=f"step{k}_predictor",
+                                  classes=sequence.actions[k:])
         builder.Connect(predictor.GetOutputPort("prediction"), sequencer.GetInputPort(f"prediction_{k}"))
         chains.append(chain)
         predictors.append(predictor)

@@ -1,12 +1,15 @@
-"""The main job until the robot cell lands: the block-world Hide, watched by the camera.
+"""The main job: two robots chain five actions on each other's predictions (Table 2).
 
-    python -m sequences.demo [--out DIR] [--variant N]
+    python -m sequences.demo [--out DIR] [--sequence sequences/sequence1.yaml]
+                             [--modes none,sec,esec] [--no-hide]
 
-Simulates the Hide (sequences/scenes/block_world.yaml) with the depth camera, prints its
-ESEC in the layout of the paper's Figure 1, compares it with the figure, says when the
-committed libraries predict it (ESEC and SEC), and writes
-DIR/hide_esec.json, a self-contained Meshcat recording DIR/hide.html and the Diagram
-DIR/hide_diagram.svg (default DIR: out/).
+First, briefly, the block-world Hide watched by the camera: its ESEC in the layout of the
+paper's Figure 1, compared with the figure, and when the committed libraries predict it
+(DIR/hide_esec.json, DIR/hide.html, DIR/hide_diagram.svg). Then the robots' game
+(diagrams/robot_game.py) plays sequence 1 in the three modes -- no prediction, SEC, ESEC
+-- and prints a Table-2 style table: our robots' completion times and P beside the
+paper's robot and human columns. Each mode writes DIR/game/sequence<N>_<mode>.json and
+DIR/game/sequence<N>_<mode>/ (game.html, diagram.svg, timeline.png). Default DIR: out/.
 """
 from __future__ import annotations
 
@@ -42,12 +45,77 @@ def compare_with_figure1(esec, reference_path: str = REFERENCE) -> str:
     return "\n".join(lines)
 
 
+def table2(results: dict, sequence: int, paper: dict) -> str:
+    """Our none / SEC / ESEC completion times and P (against our none-mode time, as the
+    paper's robot P is against its robot total without prediction) beside the paper's."""
+    row = next(r for r in paper["table2_sequences"]["rows"] if r["sequence"] == sequence)
+    robot_none = paper["table2_sequences"]["robot_total_without_prediction"][str(sequence)]
+    none = results.get("none", {}).get("completion_time")
+    lines = [f"Table 2, sequence {sequence} ({', '.join(row['actions'])}); seconds, P in brackets",
+             f"{'':10}{'ours (robots)':>16}{'paper robots':>16}{'paper humans':>16}"]
+    for mode, robot, human in (("none", (robot_none, None), (paper['table2_sequences']['human_total_without_prediction']['mean'], None)),
+                               ("sec", (row["robot_sec"], row["robot_sec_P"]), (row["human_sec"], row["human_sec_P"])),
+                               ("esec", (row["robot_esec"], row["robot_esec_P"]), (row["human_esec"], row["human_esec_P"]))):
+        r = results.get(mode)
+        if r is None:
+            ours = "-"
+        elif r.get("completion_time") is None:
+            ours = "failed"
+        else:
+            P = (1.0 - r["completion_time"] / none) * 100.0 if none and mode != "none" else None
+            ours = f"{r['completion_time']:.1f}" + (f" ({P:.1f})" if P is not None else "")
+        cell = lambda v: f"{v[0]:.1f}" + (f" ({v[1]:.1f})" if v[1] is not None else "")
+        lines.append(f"{mode:10}{ours:>16}{cell(robot):>16}{cell(human):>16}")
+    return "\n".join(lines)
+
+
+def play_game(args) -> int:
+    from sequences.run import run as run_game
+    from diagrams.robot_game import load_sequence
+    sequence = load_sequence(args.sequence)
+    folder = os.path.join(args.out, "game")
+    results, failed = {}, False
+    for mode in args.modes.split(","):
+        def progress(t, report, mode=mode):
+            done = sum(1 for e in report.state.end if e is not None)
+            print(f"\rsequence {sequence.sequence}, {mode}: t = {t:5.1f} s, actions done {done}/5",
+                  end="", file=sys.stderr, flush=True)
+        stem = os.path.join(folder, f"sequence{sequence.sequence}_{mode}")
+        result = run_game(args.sequence, mode, record=stem, json_path=stem + ".json",
+                          progress=progress)
+        print(file=sys.stderr)
+        results[mode] = result
+        acts = ", ".join(f"{a['name']}" + (f" (predicted {a['predicted']} at {a['predicted_at']:.1f} s)"
+                                            if a["predicted"] else "") for a in result["actions"])
+        print(f"{mode:5}: {acts}")
+        for e in result["recognition_errors"]:
+            print(f"       recognition error: {e}")
+        if result["failure"] or not result["finished"]:
+            failed = True
+            print(f"       FAILED: {result['failure']}")
+        print(f"       completion {result['completion_time']} s, real-time factor {result['rtf']:.2f}; "
+              f"wrote {stem}.json and {stem}/ (game.html, diagram.svg, timeline.png)")
+    with open(os.path.join(os.path.dirname(REFERENCE), "paper_tables.json")) as f:
+        paper = json.load(f)
+    print()
+    print(table2(results, sequence.sequence, paper))
+    return 1 if failed else 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m sequences.demo", description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="out")
-    p.add_argument("--variant", type=int, default=0)
+    p.add_argument("--variant", type=int, default=0, help="block-world Hide variant")
+    p.add_argument("--sequence", default=os.path.join("sequences", "sequence1.yaml"))
+    p.add_argument("--modes", default="none,sec,esec")
+    p.add_argument("--no-hide", action="store_true", help="skip the block-world Hide")
     args = p.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
+    status = 0 if args.no_hide else hide_demo(args)
+    return play_game(args) or status
+
+
+def hide_demo(args) -> int:
     record = os.path.join(args.out, "hide.html")
     svg = os.path.join(args.out, "hide_diagram.svg")
 

@@ -14,12 +14,13 @@
 # centre (z = 0.025 on the table, 0.065 + 0.025 = 0.09 on a box).
 # Objects in rows across the table, 0.13 m apart in y, so that the open hand (its finger
 # pads 0.15 m apart along the robot's heading, x) comes down on one object without
-# touching another (Figure 8 right; sequences 2 and 3):
-#   y =  0.26  box_2 at x = -0.08, block_2 at x = 0.10 (put_on_top)
-#   y =  0.13  box_4 at x = 0 (shake, push)
+# touching another; actions that overlap in time in sequences 2 and 3 work two or more
+# rows apart, so the two arms keep clear of each other (Figure 8 right):
+#   y =  0.26  box_4 at x = 0 (push, shake)
+#   y =  0.13  free
 #   y =  0.00  box_3 at x = -0.12, block_3 at x = 0.10 (hide)
-#   y = -0.13  free: where take_down puts block_1
-#   y = -0.26  box_1 at x = 0 with block_1 on top (take_down)
+#   y = -0.13  box_2 at x = -0.08, block_2 at x = 0.10 (put_on_top)
+#   y = -0.26  box_1 at x = -0.06 with block_1 on top; take_down puts it at x = 0.10
 directives:
 - add_model:
     name: table
@@ -92,21 +93,21 @@ directives:
     file: package://esec_models/robot_cell/box.sdf
     default_free_body_pose:
       box:
-        translation: [0.0, -0.26, 0.0325]
+        translation: [-0.06, -0.26, 0.0325]
         rotation: !Rpy { deg: [0, 0, 0] }
 - add_model:
     name: block_1
     file: package://esec_models/robot_cell/block.sdf
     default_free_body_pose:
       block:
-        translation: [0.0, -0.26, 0.09]
+        translation: [-0.06, -0.26, 0.09]
         rotation: !Rpy { deg: [0, 0, 0] }
 - add_model:
     name: box_2
     file: package://esec_models/robot_cell/box.sdf
     default_free_body_pose:
       box:
-        translation: [-0.08, 0.26, 0.0325]
+        translation: [-0.08, -0.13, 0.0325]
         rotation: !Rpy { deg: [0, 0, 0] }
 - add_model:
     name: box_3
@@ -120,14 +121,14 @@ directives:
     file: package://esec_models/robot_cell/box.sdf
     default_free_body_pose:
       box:
-        translation: [0.0, 0.13, 0.0325]
+        translation: [0.0, 0.26, 0.0325]
         rotation: !Rpy { deg: [0, 0, 0] }
 - add_model:
     name: block_2
     file: package://esec_models/robot_cell/block.sdf
     default_free_body_pose:
       block:
-        translation: [0.1, 0.26, 0.025]
+        translation: [0.1, -0.13, 0.025]
         rotation: !Rpy { deg: [0, 0, 0] }
 - add_model:
     name: block_3

@@ -20,7 +20,7 @@ configurations:
     directives: models/robot_cell/config2.dmd.yaml
     objects: [block_1, block_2, block_3, box_1, box_2, box_3, box_4]
     actions:
-      take_down: { object: block_1, to: [0.0, -0.13] }
+      take_down: { object: block_1, to: [0.10, -0.26] }
       hide: { object: box_3, onto: block_3 }
       shake: { object: box_4 }
       push: { object: box_4, by: [0.08, 0.0] }

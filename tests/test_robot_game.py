@@ -1,0 +1,38 @@
+"""Integration: the two robots play Table 2's sequence 1 in ESEC mode in one Diagram
+(diagrams/robot_game.py), and the run command's bad input."""
+import os
+
+import pytest
+
+from sequences import run as run_command
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SEQUENCE1 = os.path.join(REPO, "sequences", "sequence1.yaml")
+
+
+@pytest.mark.camera
+@pytest.mark.slow
+def test_sequence1_esec_chains_every_action_on_its_prediction(tmp_path):
+    result = run_command.run(SEQUENCE1, "esec", json_path=str(tmp_path / "game.json"))
+    assert result["finished"] and result["failure"] is None, result["failure"]
+    assert result["recognition_errors"] == []
+    actions = result["actions"]
+    assert [a["name"] for a in actions] == ["take_down", "hide", "shake", "push", "put_on_top"]
+    assert [a["agent"] for a in actions] == ["left", "right"] * 2 + ["left"]
+    for k, a in enumerate(actions):
+        assert a["predicted"] == a["name"], a
+        assert a["start"] < a["predicted_at"] < a["end"]
+        if k + 1 < len(actions):   # the next starts on the prediction, or when its agent is free
+            nxt = actions[k + 1]
+            own_previous_end = actions[k - 1]["end"] if k >= 1 else 0.0
+            assert nxt["start"] == pytest.approx(max(a["predicted_at"], own_previous_end), abs=0.05)
+    assert result["completion_time"] < result["no_prediction_time"]
+    assert result["P"] > 20.0
+    assert (tmp_path / "game.json").exists()
+
+
+def test_bad_input_is_one_line_and_exit_2(capsys, tmp_path):
+    assert run_command.main([str(tmp_path / "missing.yaml")]) == 2
+    assert run_command.main([SEQUENCE1, "--mode", "fast"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "none, sec, esec" in err[1]
