@@ -23,7 +23,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from systems.joint_path import IkFailure, solve_joint_path, time_joint_path
-from systems.port_types import (DONE, FAILED, IDLE, RUNNING, ObjectObservations,
+from systems.port_types import (DONE, FAILED, RUNNING, ObjectObservations,
                                 RobotCommand, RobotStatus)
 from systems.robot_actions import (OPEN_APERTURE, MotionParams, RobotPlan, plan_cartesian,
                                    time_plan)
