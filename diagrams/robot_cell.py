@@ -342,6 +342,34 @@ def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
                      visualizer, model_plants)
 
 
+def start_simulation(diagram, monitor: GraspMonitor, visualizer=None, svg: str | None = None):
+    """A Simulator of a robot-cell Diagram with the grasp monitor installed (every weld
+    off) and, with a visualizer, recording; ``svg`` draws the Diagram first.
+    Returns (simulator, its root context); the caller calls Initialize."""
+    from pydrake.systems.analysis import Simulator
+    from diagrams.block_world import write_diagram_svg
+    if svg:
+        write_diagram_svg(diagram, svg)
+    simulator = Simulator(diagram)
+    root = simulator.get_mutable_context()
+    monitor.initialize(root)
+    simulator.set_monitor(monitor)
+    if visualizer is not None:
+        visualizer.StartRecording(set_transforms_while_recording=False)
+    return simulator, root
+
+
+def save_recording(visualizer, meshcat, path: str | None) -> None:
+    """Write the Meshcat recording as a self-contained HTML file."""
+    if visualizer is None or not path:
+        return
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        f.write(meshcat.StaticHtml())
+
+
 @dataclass
 class ActionRun:
     """The outcome of one robot action (``sequences.robot_action`` writes it as JSON)."""
@@ -371,22 +399,13 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
     """One robot performs one action from configuration ``config``'s initial state while
     the camera pipeline watches its hand; the other robot stays at home."""
     import time
-    from pydrake.systems.analysis import Simulator
-    from diagrams.block_world import write_diagram_svg
     from systems.port_types import DONE, FAILED
 
     targets = scenario.targets(config, action)
     meshcat = Meshcat() if record else None
     cell = build_robot_cell(scenario, config, robot, {robot: RobotCommand(1, action, targets)},
                             meshcat)
-    if svg:
-        write_diagram_svg(cell.diagram, svg)
-    simulator = Simulator(cell.diagram)
-    root = simulator.get_mutable_context()
-    cell.monitor.initialize(root)
-    simulator.set_monitor(cell.monitor)
-    if cell.visualizer is not None:
-        cell.visualizer.StartRecording(set_transforms_while_recording=False)
+    simulator, root = start_simulation(cell.diagram, cell.monitor, cell.visualizer, svg)
     source = cell.robots[robot].source
     source_context = source.GetMyContextFromRoot(root)
     start = time.perf_counter()
@@ -404,12 +423,7 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
         if status.state in (DONE, FAILED):
             end = t + settle
     wall = time.perf_counter() - start
-    if cell.visualizer is not None:
-        cell.visualizer.StopRecording()
-        cell.visualizer.PublishRecording()
-        os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
-        with open(record, "w") as f:
-            f.write(meshcat.StaticHtml())
+    save_recording(cell.visualizer, meshcat, record)
     status = source.GetOutputPort("status").Eval(source_context)
     plant_context = cell.plant.GetMyContextFromRoot(root)
     error = None

@@ -23,12 +23,12 @@ from dataclasses import dataclass, field
 
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.esec_pipeline import add_esec_chain
 from diagrams.robot_cell import (REPO, add_cell_plant, add_predictor, add_robots,
-                                 add_visualizer, add_watcher, load_scenario)
+                                 add_visualizer, add_watcher, load_scenario, save_recording,
+                                 start_simulation)
 from systems.grasp_monitor import GraspMonitor
 from systems.observation_gate import ObservationGate
 from systems.sequencer import Sequencer
@@ -146,17 +146,9 @@ class GameRun:
 def simulate_game(sequence: SequenceScenario, record: str | None = None,
                   svg: str | None = None, progress=None) -> GameRun:
     """Run the sequence until its last action ends, a fault ends it, or the timeout."""
-    from diagrams.block_world import write_diagram_svg
     meshcat = Meshcat() if record else None
     game = build_robot_game(sequence, meshcat)
-    if svg:
-        write_diagram_svg(game.diagram, svg)
-    simulator = Simulator(game.diagram)
-    root = simulator.get_mutable_context()
-    game.monitor.initialize(root)
-    simulator.set_monitor(game.monitor)
-    if game.visualizer is not None:
-        game.visualizer.StartRecording(set_transforms_while_recording=False)
+    simulator, root = start_simulation(game.diagram, game.monitor, game.visualizer, svg)
     sequencer_context = game.sequencer.GetMyContextFromRoot(root)
     start = time.perf_counter()
     simulator.Initialize()
@@ -172,12 +164,7 @@ def simulate_game(sequence: SequenceScenario, record: str | None = None,
             simulator.AdvanceTo(t + 0.5)
             break
     wall = time.perf_counter() - start
-    if game.visualizer is not None:
-        game.visualizer.StopRecording()
-        game.visualizer.PublishRecording()
-        os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
-        with open(record, "w") as f:
-            f.write(meshcat.StaticHtml())
+    save_recording(game.visualizer, meshcat, record)
     report = game.sequencer.GetOutputPort("report").Eval(sequencer_context)
     esecs = [c.accumulator.GetOutputPort("esec").Eval(c.accumulator.GetMyContextFromRoot(root))
              for c in game.chains]
