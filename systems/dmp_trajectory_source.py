@@ -179,13 +179,18 @@ class DmpTrajectorySource(LeafSystem):
     # --- playback --------------------------------------------------------------------
 
     def _sample(self, playback: ArmPlayback, t: float):
+        # called at every plant step: one search, then all joints at once (linear
+        # interpolation between the plan's samples, held at its ends)
         plan = playback.plan
         s = t - playback.start
-        q = np.array([np.interp(s, plan.times, plan.q[:, i]) for i in range(self._nq)])
-        v = np.array([np.interp(s, plan.times, plan.v[:, i]) for i in range(self._nq)])
         if s >= plan.duration:
-            v[:] = 0.0
-        return q, v
+            return plan.q[-1].copy(), np.zeros(self._nq)
+        if s <= plan.times[0]:
+            return plan.q[0].copy(), plan.v[0].copy()
+        k = int(np.searchsorted(plan.times, s, side="right")) - 1
+        w = (s - plan.times[k]) / (plan.times[k + 1] - plan.times[k])
+        return ((1 - w) * plan.q[k] + w * plan.q[k + 1],
+                (1 - w) * plan.v[k] + w * plan.v[k + 1])
 
     def _CalcDesired(self, context, output: BasicVector):
         playback = self.playback(context)
