@@ -67,14 +67,16 @@ SWEEP = ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (4.0, 0.0), (2.0, 0.05))  # (sigma 
 UNKNOWN = "unknown"
 # What makes a chain: a cached chain is re-used only if these files are unchanged.
 CHAIN_SOURCES = ("systems", "diagrams", "models", os.path.join("sequences", "scenes"))
-# Modules that only read chains, and the robot cell's own files (its models, Systems and
-# scenario decide no block-world chain).
+# Modules that only read chains, and the robot cell's and the game's own files (their models,
+# Systems and scenarios decide no block-world chain).
 NOT_CHAIN_SOURCES = {"predictor.py", "predictor_core.py", "chain_timing.py", "similarity.py",
                      "esec_table.py",
                      "robot_cell", "robot_cell.py", "robot_cell.yaml", "robot_actions.py",
                      "robot_demonstrations.py", "dmp_core.py", "dmp_trajectory_source.py",
                      "joint_path.py", "hand_geometry.py", "hand_controller.py",
-                     "grasp_monitor.py"}
+                     "grasp_monitor.py",
+                     "observation_gate.py", "sequencer.py", "sequencer_core.py",
+                     "robot_game.py"}
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
 

@@ -4,7 +4,10 @@ In the game each action gets an event chain of its own, watched by the other rob
 gate passes the perception's observations to that action's chain from the moment the
 action starts until it ends and, outside that window, the same frames with the hand
 unseen: the accumulator makes no column while the hand is not seen, so the chain starts
-when the action does and stands still after it (systems.esec_core).
+when the action does and stands still after it (systems.esec_core). Those frames also go
+without point clouds: their relations are never used, only their boxes (for the DSR
+window of the first frames inside), and without clouds Relations judges touching by the
+boxes alone instead of querying k-d trees -- most of a closed chain's cost.
 
 Input ``observations`` (ObjectObservations) and ``windows`` (a tuple of (start, end) per
 step, None where not yet known, as the Sequencer outputs them); output ``observations``.
@@ -32,17 +35,13 @@ def open_at(window, t: float) -> bool:
     return window[1] is None or t <= window[1]
 
 
-def without_hand(observations: ObjectObservations) -> ObjectObservations:
-    """The frame with the hand unseen."""
-    rows = [i for i, k in enumerate(observations.kinds) if k == HAND]
-    visible = observations.visible.copy()
+def outside_window(observations: ObjectObservations) -> ObjectObservations:
+    """The frame with the hand unseen and no point clouds."""
+    hand = np.array([k == HAND for k in observations.kinds], dtype=bool)
     boxes = observations.boxes.copy()
-    visible[rows] = False
-    boxes[rows] = np.nan
-    clouds = observations.clouds
-    if clouds is not None:
-        clouds = tuple(np.zeros((0, 3)) if i in rows else c for i, c in enumerate(clouds))
-    return replace(observations, visible=visible, boxes=boxes, clouds=clouds)
+    boxes[hand] = np.nan
+    return replace(observations, visible=observations.visible & ~hand, boxes=boxes,
+                   clouds=None)
 
 
 class ObservationGate(LeafSystem):
@@ -72,4 +71,4 @@ class ObservationGate(LeafSystem):
         windows = self.get_input_port(1).Eval(context)
         window = windows[self._step] if self._step < len(windows) else None
         output.set_value(observations if open_at(window, observations.t)
-                         else without_hand(observations))
+                         else outside_window(observations))

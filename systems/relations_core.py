@@ -90,6 +90,21 @@ def footprint_within(b: np.ndarray, tol: float) -> np.ndarray:
     return inside.all(axis=2)
 
 
+def _points_within(cloud: np.ndarray, columns: dict, key, lo: np.ndarray,
+                   hi: np.ndarray) -> np.ndarray:
+    """The points of ``cloud`` inside the box [lo, hi], one axis at a time: the first
+    axis over the whole cloud, the others over what is left (a ground cloud has tens of
+    thousands of points, a box takes a few hundred of them)."""
+    if key not in columns:
+        columns[key] = np.ascontiguousarray(cloud.T)
+    xyz = columns[key]
+    idx = np.flatnonzero((xyz[0] >= lo[0]) & (xyz[0] <= hi[0]))
+    for axis in (1, 2):
+        v = xyz[axis, idx]
+        idx = idx[(v >= lo[axis]) & (v <= hi[axis])]
+    return cloud[idx]
+
+
 def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: RelationParams,
                     overlaps: np.ndarray | None = None) -> np.ndarray:
     """(n, n) symmetric bool touching matrix (diagonal False).
@@ -122,7 +137,8 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
     if clouds is None:
         return near | enclosed
     touching = enclosed.copy()
-    lo, hi = b[:, :3], b[:, 3:]
+    lo, hi = b[:, :3] - tol, b[:, 3:] + tol
+    columns = {}  # per object: its cloud's coordinates as three contiguous arrays
     for i, j in zip(*np.nonzero(np.triu(near & ~enclosed))):
         ci, cj = clouds[i], clouds[j]
         if ci is None or cj is None:
@@ -130,8 +146,8 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
             continue
         # Only points inside the other's box grown by tol can touch it: keeps the
         # k-d tree small even for a ground cloud of tens of thousands of points.
-        pi = ci[np.all((ci >= lo[j] - tol) & (ci <= hi[j] + tol), axis=1)]
-        pj = cj[np.all((cj >= lo[i] - tol) & (cj <= hi[i] + tol), axis=1)]
+        pi = _points_within(ci, columns, i, lo[j], hi[j])
+        pj = _points_within(cj, columns, j, lo[i], hi[i])
         if len(pi) and len(pj):
             dist, _ = cKDTree(pi).query(pj, k=1, distance_upper_bound=tol)
             touching[i, j] = bool(np.isfinite(dist).any())
