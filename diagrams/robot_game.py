@@ -10,11 +10,13 @@
 Agents alternate through the sequence; the observer of step k (the other robot) watches
 the acting hand through the camera pipeline and starts step k+1 when its Predictor has
 recognised step k (ESEC or SEC mode) or when step k has ended ("none"), never before its
-own previous action has ended. As in the paper's game, the observer chooses among the
-actions not yet done: step k's Predictor holds the block-world templates of those
-classes only (with the library's calibrated thresholds) (systems.sequencer, the timing rule of
-systems.chain_timing). The simulator steps everything; the GraspMonitor ends a run on a
-fault. A scenario is a typed YAML file (sequences/sequence1.yaml ...).
+own previous action has ended (systems.sequencer, the timing rule of
+systems.chain_timing). Step k's Predictor holds the block-world library: by default all
+its classes, as the paper's prediction moments (Table 1) were found among the ten VR
+actions; ``predict_among: remaining`` restricts it to the actions not yet done (the
+library's calibrated thresholds are kept), an observer that knows the game's five
+actions. The simulator steps everything; the GraspMonitor ends a run on a fault. A
+scenario is a typed YAML file (sequences/sequence1.yaml ...).
 """
 import dataclasses
 import os
@@ -35,13 +37,16 @@ from systems.sequencer import Sequencer
 from systems.sequencer_core import SequenceStep
 
 MODES = ("none", "sec", "esec")
+PREDICT_AMONG = ("library", "remaining")
 
 
 @dataclass
 class SequenceScenario:
     """One sequence of Table 2: its number, the initial configuration (Figure 8), the
     five actions in order, the agents in turn (the first acts first), the robot-cell
-    scenario it runs in, when the first action starts and how long a run may take."""
+    scenario it runs in, the classes the observer predicts among ("library": all of the
+    library's; "remaining": the actions of the sequence not yet done), when the first
+    action starts and how long a run may take."""
 
     sequence: int = 1
     config: str = "1"
@@ -49,6 +54,7 @@ class SequenceScenario:
     agents: list[str] = field(default_factory=lambda: ["left", "right"])
     cell: str = "sequences/scenes/robot_cell.yaml"
     mode: str = "esec"
+    predict_among: str = "library"
     start_time: float = 0.5
     timeout: float = 300.0
 
@@ -59,6 +65,9 @@ def load_sequence(path: str, **overrides) -> SequenceScenario:
     scenario = dataclasses.replace(scenario, **overrides)
     if scenario.mode not in MODES:
         raise ValueError(f"unknown mode {scenario.mode!r}; valid: {', '.join(MODES)}")
+    if scenario.predict_among not in PREDICT_AMONG:
+        raise ValueError(f"{path}: unknown predict_among {scenario.predict_among!r}; "
+                         f"valid: {', '.join(PREDICT_AMONG)}")
     if len(scenario.agents) != 2 or len(set(scenario.agents)) != 2:
         raise ValueError(f"{path}: agents must be two different robots, got {scenario.agents}")
     if not scenario.actions:
@@ -106,10 +115,9 @@ def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None)
         chain = add_esec_chain(builder, gate.GetOutputPort("observations"), watcher.names,
                                watcher.kinds, watcher.view, scenario.relations,
                                scenario.camera.fps, prefix=f"step{k}_")
-        # the observer knows the game: step k is one of the actions not yet done
+        classes = sequence.actions[k:] if sequence.predict_among == "remaining" else None
         predictor = add_predictor(builder, scenario, chain.accumulator.GetOutputPort("esec"),
-                                  library_mode, name=f"step{k}_predictor",
-                                  classes=sequence.actions[k:])
+                                  library_mode, name=f"step{k}_predictor", classes=classes)
         builder.Connect(predictor.GetOutputPort("prediction"), sequencer.GetInputPort(f"prediction_{k}"))
         chains.append(chain)
         predictors.append(predictor)

@@ -13,6 +13,9 @@
     (320x240 at 30 Hz, perception, relations, accumulator, predictor) watches it and the
     other arm holds still; the real-time factor of the whole action, planning included
     (target >= 1), beside the same action with the oracle front-end.
+(f) The full loop: the robots' game, sequence 1 in ESEC mode, start to end (two arms,
+    two perception front-ends on the one camera at 30 Hz, five chains and predictors,
+    the Sequencer); its real-time factor (target >= 1).
 
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
@@ -99,6 +102,16 @@ def bench_robot_cell(perception: str) -> dict:
     return {"what": label, "rtf": run.rtf, "ok": run.success}
 
 
+def bench_game(sequence: str = "sequences/sequence1.yaml", mode: str = "esec") -> dict:
+    """Real-time factor of a whole game in one Diagram."""
+    import os
+    from diagrams.robot_cell import REPO
+    from diagrams.robot_game import load_sequence, simulate_game
+    run = simulate_game(load_sequence(os.path.join(REPO, sequence), mode=mode))
+    return {"what": f"(f) full loop: {os.path.basename(sequence)}, {mode}, two arms + camera",
+            "rtf": run.rtf, "ok": run.report.finished and run.fault is None}
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m sequences.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--repeats", type=int, default=3)
@@ -122,6 +135,8 @@ def main(argv=None) -> int:
         r = bench_robot_cell(perception)
         target = "RTF >= 1" if perception == "camera" else ""
         print(f"{r['what']:58} {r['rtf']:7.2f} x real time{'' if r['ok'] else ' (action FAILED)'}  {target}")
+    r = bench_game()
+    print(f"{r['what']:58} {r['rtf']:7.2f} x real time{'' if r['ok'] else ' (game FAILED)'}  RTF >= 1")
     return 0
 
 

@@ -1,14 +1,16 @@
 """Two robots play the paper's game: a five-action sequence, each predicting the other.
 
     python -m sequences.run SCENARIO.yaml [--mode none|sec|esec] [--record DIR]
-                            [--json OUT.json]
+                            [--json OUT.json] [--predict-among library|remaining]
 
 SCENARIO is a sequence file (sequences/sequence1.yaml ... sequence3.yaml: Table 2's
 three sequences on the configurations of Figure 8). The whole game runs in one Diagram
 stepped by the simulator (diagrams/robot_game.py): the acting robot does its action,
 the other watches it through the camera pipeline and starts the next action when its
 Predictor recognises the current one (``esec`` / ``sec``) or when it ends (``none``),
-never before its own previous action has ended.
+never before its own previous action has ended. The observer predicts among all the
+block-world library's classes (``library``, the default) or only among the sequence's
+actions not yet done (``--predict-among remaining``).
 
 Writes ``{"sequence", "mode", "completion_time", "no_prediction_time", "P", "actions":
 [{"name", "agent", "start", "end", "predicted", "predicted_at"}], "recognition_errors",
@@ -24,7 +26,7 @@ import argparse
 import os
 import sys
 
-from diagrams.robot_game import MODES, load_sequence, simulate_game
+from diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
 from sequences.encode import write_json_atomically
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
@@ -36,7 +38,15 @@ def parse_args(argv):
     p.add_argument("--mode", default=None, help="none, sec or esec (default: the file's)")
     p.add_argument("--record", metavar="DIR", help="Meshcat recording, Diagram SVG, timeline PNG")
     p.add_argument("--json", metavar="OUT.json", help="the result as JSON")
+    p.add_argument("--predict-among", default=None, choices=PREDICT_AMONG,
+                   help="the classes the observer predicts among (default: the file's)")
     return p.parse_args(argv)
+
+
+def overrides(mode=None, predict_among=None) -> dict:
+    """The scenario fields the command line sets (None: the file's)."""
+    given = {"mode": mode, "predict_among": predict_among}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def game_json(run) -> dict:
@@ -53,6 +63,7 @@ def game_json(run) -> dict:
         failure = {"what": run.fault.what, "object": run.fault.object, "t": round(run.fault.t, 3),
                    "reason": run.fault.message()}
     return {"sequence": run.sequence.sequence, "mode": run.sequence.mode,
+            "predict_among": run.sequence.predict_among,
             "actions_in_order": list(run.sequence.actions),
             "completion_time": None if completion is None else round(completion, 3),
             "no_prediction_time": None if no_prediction is None else round(no_prediction, 3),
@@ -100,9 +111,8 @@ def plot_timeline(result: dict, path: str) -> None:
 
 
 def run(path: str, mode: str | None = None, record: str | None = None,
-        json_path: str | None = None, progress=None) -> dict:
-    overrides = {} if mode is None else {"mode": mode}
-    sequence = load_sequence(path, **overrides)
+        json_path: str | None = None, progress=None, predict_among: str | None = None) -> dict:
+    sequence = load_sequence(path, **overrides(mode, predict_among))
     html = os.path.join(record, "game.html") if record else None
     svg = os.path.join(record, "diagram.svg") if record else None
     result = game_json(simulate_game(sequence, record=html, svg=svg, progress=progress))
@@ -118,7 +128,7 @@ def main(argv=None) -> int:
     try:
         if args.mode is not None and args.mode not in MODES:
             raise ValueError(f"unknown mode {args.mode!r}; valid: {', '.join(MODES)}")
-        load_sequence(args.scenario, **({} if args.mode is None else {"mode": args.mode}))
+        load_sequence(args.scenario, **overrides(args.mode, args.predict_among))
     except (ValueError, OSError, RuntimeError) as error:
         print(f"run: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -128,9 +138,13 @@ def main(argv=None) -> int:
         print(f"\r  t={t:5.1f} s  actions done {done}/{len(report.state.end)}", end="",
               file=sys.stderr, flush=True)
 
-    result = run(args.scenario, args.mode, args.record, args.json, progress)
+    result = run(args.scenario, args.mode, args.record, args.json, progress,
+                 args.predict_among)
     print(file=sys.stderr)
-    print(f"sequence {result['sequence']} ({', '.join(result['actions_in_order'])}), mode {result['mode']}")
+    among = ("every class of the library" if result["predict_among"] == "library"
+             else "the actions not yet done")
+    print(f"sequence {result['sequence']} ({', '.join(result['actions_in_order'])}), mode "
+          f"{result['mode']}, predicting among {among}")
     for a in result["actions"]:
         pred = f"predicted {a['predicted']} at {a['predicted_at']:.1f} s" if a["predicted"] else "not predicted"
         span = (f"{a['start']:6.1f} - {a['end']:6.1f} s" if a["end"] is not None

@@ -9,5 +9,8 @@ actions: [put_on_top, shake, take_down, hide, push]
 agents: [left, right]
 cell: sequences/scenes/robot_cell.yaml
 mode: esec
+# library: the observer predicts among every class of the block-world library (Table 1's
+# moments were found among the ten VR actions); remaining: the actions not yet done
+predict_among: library
 start_time: 0.5
 timeout: 300.0

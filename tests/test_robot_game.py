@@ -36,3 +36,12 @@ def test_bad_input_is_one_line_and_exit_2(capsys, tmp_path):
     assert run_command.main([SEQUENCE1, "--mode", "fast"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "none, sec, esec" in err[1]
+
+
+def test_an_unknown_class_set_is_bad_input(capsys, tmp_path):
+    scenario = tmp_path / "sequence.yaml"
+    scenario.write_text(open(SEQUENCE1).read().replace("predict_among: library",
+                                                       "predict_among: everything"))
+    assert run_command.main([str(scenario)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "library, remaining" in err[0]
