@@ -214,7 +214,8 @@ def add_cell_plant(builder, scenario: RobotCellScenario, config: str) -> CellPla
 
 @dataclass
 class Watcher:
-    """A camera pipeline with one robot's hand as H."""
+    """A camera pipeline with one robot's hand as H ("hand"), or several robots' hands
+    (rows ``hand_name(robot)``; ``chain_view`` picks one)."""
 
     perception: object
     sensor: object
@@ -222,17 +223,34 @@ class Watcher:
     names: tuple
     kinds: tuple
 
+    def chain_view(self, robot: str) -> tuple[tuple[int, ...], tuple[str, ...], tuple[str, ...]]:
+        """(rows, names, kinds) of what a chain watching ``robot`` reads: its hand, as
+        "hand", then the table and the objects (the other hands are left out)."""
+        hand = self.names.index(hand_name(robot) if hand_name(robot) in self.names else "hand")
+        rows = (hand,) + tuple(i for i, k in enumerate(self.kinds) if k != HAND)
+        return rows, ("hand",) + tuple(self.names[i] for i in rows[1:]), tuple(self.kinds[i] for i in rows)
 
-def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched: str,
+
+def hand_name(robot: str) -> str:
+    """The row of robot ``robot``'s hand in a Watcher of several hands."""
+    return f"{robot}_hand"
+
+
+def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched,
                 sensor=None, prefix: str = "") -> Watcher:
     """Perception of the cell's objects with robot ``watched``'s hand as H (the other
-    robot and both arms are background); a second watcher shares the first's sensor."""
+    robot and both arms are background); a second watcher shares the first's sensor.
+    ``watched`` may name several robots (a sequence): each hand is a row of its own,
+    ``hand_name(robot)``, for Systems that choose one of them (ObservationGate)."""
     plant = cell.plant
-    hand = plant.GetModelInstanceByName(scenario.robot(watched).hand)
+    robots = (watched,) if isinstance(watched, str) else tuple(watched)
+    hands = ("hand",) if len(robots) == 1 else tuple(hand_name(r) for r in robots)
+    hand_bodies = {h: [plant.get_body(i) for i in plant.GetBodyIndices(
+        plant.GetModelInstanceByName(scenario.robot(r).hand))] for h, r in zip(hands, robots)}
     table = plant.GetModelInstanceByName("table")
-    names = ("hand", "table", *cell.objects)
-    kinds = (HAND, GROUND) + (OBJECT,) * len(cell.objects)
-    bodies = {"hand": [plant.get_body(i) for i in plant.GetBodyIndices(hand)],
+    names = (*hands, "table", *cell.objects)
+    kinds = (HAND,) * len(hands) + (GROUND,) + (OBJECT,) * len(cell.objects)
+    bodies = {**hand_bodies,
               "table": [plant.get_body(i) for i in plant.GetBodyIndices(table)],
               **{n: [b] for n, b in cell.object_bodies.items()}}
     perception, sensor, view = add_perception(builder, plant, cell.scene_graph, scenario.camera,

@@ -1,9 +1,9 @@
 """The robots' game (the paper's robot experiment, Table 2) as one Drake Diagram.
 
     robot cell (plant, both arms and hands, camera; diagrams/robot_cell.py)
-    camera -> ObjectPerception with the left hand as H  \\   per step k of the sequence:
-           -> ObjectPerception with the right hand as H  >-- ObservationGate(k) -> Relations
-                                                         /   -> EsecAccumulator -> Predictor
+    camera -> ObjectPerception (both hands, the table, the objects)   per step k:
+           -> ObservationGate(k): the acting robot's hand as H -> Relations
+              -> EsecAccumulator -> Predictor
     Sequencer <- every step's prediction, both robots' status
     Sequencer -> both robots' commands, every step's camera window
 
@@ -97,23 +97,21 @@ def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None)
         scenario.robot(agent)
     builder = DiagramBuilder()
     cell = add_cell_plant(builder, scenario, sequence.config)
-    watchers, sensor = {}, None
-    for agent in sequence.agents:
-        watchers[agent] = add_watcher(builder, cell, scenario, agent, sensor=sensor,
-                                      prefix=f"{agent}_hand_")
-        sensor = watchers[agent].sensor
+    # one perception with both hands as rows of their own; each step's gate picks its
+    # acting robot's hand as H
+    watcher = add_watcher(builder, cell, scenario, tuple(sequence.agents))
     sequencer = builder.AddNamedSystem("sequencer", Sequencer(
         steps, sequence.mode, tuple(sequence.agents), start_time=sequence.start_time,
         update_rate=scenario.camera.fps))
     chains, predictors = [], []
     library_mode = "sec" if sequence.mode == "sec" else "esec"
     for k, step in enumerate(steps):
-        watcher = watchers[step.agent]
-        gate = builder.AddNamedSystem(f"step{k}_gate", ObservationGate(k))
+        rows, names, kinds = watcher.chain_view(step.agent)
+        gate = builder.AddNamedSystem(f"step{k}_gate", ObservationGate(k, rows, names))
         builder.Connect(watcher.perception.GetOutputPort("observations"), gate.GetInputPort("observations"))
         builder.Connect(sequencer.GetOutputPort("windows"), gate.GetInputPort("windows"))
-        chain = add_esec_chain(builder, gate.GetOutputPort("observations"), watcher.names,
-                               watcher.kinds, watcher.view, scenario.relations,
+        chain = add_esec_chain(builder, gate.GetOutputPort("observations"), names,
+                               kinds, watcher.view, scenario.relations,
                                scenario.camera.fps, prefix=f"step{k}_")
         classes = sequence.actions[k:] if sequence.predict_among == "remaining" else None
         predictor = add_predictor(builder, scenario, chain.accumulator.GetOutputPort("esec"),
@@ -121,7 +119,7 @@ def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None)
         builder.Connect(predictor.GetOutputPort("prediction"), sequencer.GetInputPort(f"prediction_{k}"))
         chains.append(chain)
         predictors.append(predictor)
-    observations = watchers[sequence.agents[0]].perception.GetOutputPort("observations")
+    observations = watcher.perception.GetOutputPort("observations")
     robots, monitored, models = add_robots(
         builder, cell, scenario, observations,
         {agent: sequencer.GetOutputPort(f"{agent}_command") for agent in sequence.agents})

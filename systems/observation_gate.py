@@ -9,6 +9,11 @@ without point clouds: their relations are never used, only their boxes (for the 
 window of the first frames inside), and without clouds Relations judges touching by the
 boxes alone instead of querying k-d trees -- most of a closed chain's cost.
 
+The two robots' hands are rows of one perception (one segmentation of each camera frame
+for all steps); a gate passes the rows its step's chain reads (``rows``: the acting
+robot's hand, the table, the objects) under the chain's names (``names``: the hand as
+"hand").
+
 Input ``observations`` (ObjectObservations) and ``windows`` (a tuple of (start, end) per
 step, None where not yet known, as the Sequencer outputs them); output ``observations``.
 """
@@ -44,8 +49,21 @@ def outside_window(observations: ObjectObservations) -> ObjectObservations:
                    clouds=None)
 
 
+def select_rows(observations: ObjectObservations, rows, names) -> ObjectObservations:
+    """The frame with only ``rows`` (in that order), named ``names``."""
+    rows = list(rows)
+    clouds = observations.clouds
+    if clouds is not None:
+        clouds = tuple(clouds[i] for i in rows)
+    return replace(observations, names=tuple(names),
+                   kinds=tuple(observations.kinds[i] for i in rows),
+                   boxes=observations.boxes[rows], visible=observations.visible[rows],
+                   destroyed=observations.destroyed[rows], clouds=clouds)
+
+
 class ObservationGate(LeafSystem):
-    """Passes step ``step``'s frames while its window is open.
+    """Passes step ``step``'s frames while its window is open (only ``rows``, named
+    ``names``, when given).
 
     .. pydrake_system::
 
@@ -57,9 +75,13 @@ class ObservationGate(LeafSystem):
         - observations
     """
 
-    def __init__(self, step: int):
+    def __init__(self, step: int, rows=None, names=None):
         super().__init__()
         self._step = int(step)
+        if (rows is None) != (names is None) or (rows is not None and len(rows) != len(names)):
+            raise ValueError("ObservationGate: give rows and names together, one name per row")
+        self._rows = None if rows is None else tuple(int(r) for r in rows)
+        self._names = None if names is None else tuple(names)
         self.DeclareAbstractInputPort("observations", AbstractValue.Make(_empty_observations()))
         self.DeclareAbstractInputPort("windows", AbstractValue.Make(()))
         self.DeclareAbstractOutputPort("observations",
@@ -68,6 +90,8 @@ class ObservationGate(LeafSystem):
 
     def _CalcObservations(self, context, output):
         observations = self.get_input_port(0).Eval(context)
+        if self._rows is not None:
+            observations = select_rows(observations, self._rows, self._names)
         windows = self.get_input_port(1).Eval(context)
         window = windows[self._step] if self._step < len(windows) else None
         output.set_value(observations if open_at(window, observations.t)

@@ -67,3 +67,23 @@ def test_a_closed_frame_leaves_the_objects_dsr_window_as_it_was():
     np.testing.assert_array_equal(closed.gaps[1:, 1:], full.gaps[1:, 1:])
     np.testing.assert_array_equal(closed.visible, [False, True, True])
     assert relations.touching[1, 2]  # the block on the table, by its box
+
+
+def test_a_gate_passes_its_rows_under_the_chains_names():
+    gate = ObservationGate(0, rows=(2, 1), names=("hand", "table"))
+    context = gate.CreateDefaultContext()
+    gate.get_input_port(0).FixValue(context, AbstractValue.Make(frame(0.5)))
+    gate.get_input_port(1).FixValue(context, AbstractValue.Make(((0.0, None),)))
+    observations = gate.GetOutputPort("observations").Eval(context)
+    assert observations.names == ("hand", "table")
+    assert observations.kinds == ("object", "ground")
+    np.testing.assert_array_equal(observations.boxes, frame(0.5).boxes[[2, 1]])
+    np.testing.assert_array_equal(observations.clouds[0], frame(0.5).clouds[2])
+
+
+def test_rows_without_names_are_refused():
+    import pytest
+    with pytest.raises(ValueError, match="one name per row"):
+        ObservationGate(0, rows=(0, 1))
+    with pytest.raises(ValueError, match="one name per row"):
+        ObservationGate(0, rows=(0, 1), names=("hand",))
