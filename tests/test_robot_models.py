@@ -259,3 +259,20 @@ def test_closed_finger_angles_domain_within_joint_limits():
     with pytest.raises(ValueError):
         H.closed_finger_angles(H.MAX_WIDTH + 0.01)
     assert np.all(H.OPEN_FINGER_ANGLES >= lower) and np.all(H.OPEN_FINGER_ANGLES <= upper)
+
+
+def test_the_box_is_drawn_as_its_collision_plates():
+    """box_shell.obj (the box's one visual) is what make_box_shell.py writes from the
+    box's collision plates, and spans the box's outer size."""
+    import importlib.util
+    path = ROOT / "models/robot_cell/make_box_shell.py"
+    spec = importlib.util.spec_from_file_location("make_box_shell", path)
+    shell = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shell)
+    plates = shell.collision_plates()
+    assert len(plates) == 5
+    text = shell.shell_obj(plates)
+    assert (ROOT / "models/robot_cell/box_shell.obj").read_text() == text
+    vertices = np.array([[float(v) for v in line.split()[1:]]
+                         for line in text.splitlines() if line.startswith("v ")])
+    np.testing.assert_allclose(vertices.max(axis=0) - vertices.min(axis=0), BOX_SIZE, atol=1e-9)
