@@ -236,12 +236,11 @@ def hand_name(robot: str) -> str:
     return f"{robot}_hand"
 
 
-def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched,
-                sensor=None, prefix: str = "") -> Watcher:
+def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched) -> Watcher:
     """Perception of the cell's objects with robot ``watched``'s hand as H (the other
-    robot and both arms are background); a second watcher shares the first's sensor.
-    ``watched`` may name several robots (a sequence): each hand is a row of its own,
-    ``hand_name(robot)``, for Systems that choose one of them (ObservationGate)."""
+    robot and both arms are background). ``watched`` may name several robots (a
+    sequence): each hand is then a row of its own, ``hand_name(robot)``, for Systems that
+    choose one of them (ObservationGate)."""
     plant = cell.plant
     robots = (watched,) if isinstance(watched, str) else tuple(watched)
     hands = ("hand",) if len(robots) == 1 else tuple(hand_name(r) for r in robots)
@@ -255,8 +254,7 @@ def add_watcher(builder, cell: CellPlant, scenario: RobotCellScenario, watched,
               **{n: [b] for n, b in cell.object_bodies.items()}}
     perception, sensor, view = add_perception(builder, plant, cell.scene_graph, scenario.camera,
                                               scenario.perception, names, kinds, bodies,
-                                              scenario.noise, scenario.relations,
-                                              prefix=prefix, sensor=sensor)
+                                              scenario.noise, scenario.relations)
     return Watcher(perception, sensor, view, names, kinds)
 
 

@@ -14,7 +14,7 @@
     other arm holds still; the real-time factor of the whole action, planning included
     (target >= 1), beside the same action with the oracle front-end.
 (f) The full loop: the robots' game, sequence 1 in ESEC mode, start to end (two arms,
-    two perception front-ends on the one camera at 30 Hz, five chains and predictors,
+    the camera at 30 Hz with one perception for both hands, five chains and predictors,
     the Sequencer); its real-time factor (target >= 1).
 
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of

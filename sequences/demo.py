@@ -93,12 +93,21 @@ def play_game(args) -> int:
         if result["failure"] or not result["finished"]:
             failed = True
             print(f"       FAILED: {result['failure']}")
-        print(f"       completion {result['completion_time']} s, real-time factor {result['rtf']:.2f}; "
+        completion = result["completion_time"]
+        print(f"       completion {'-' if completion is None else f'{completion:.1f}'} s, "
+              f"real-time factor {result['rtf']:.2f}; "
               f"wrote {stem}.json and {stem}/ (game.html, diagram.svg, timeline.png)")
     with open(os.path.join(os.path.dirname(REFERENCE), "paper_tables.json")) as f:
         paper = json.load(f)
     print()
     print(table2(results, sequence.sequence, paper))
+    for mode, result in results.items():
+        if mode != "none":
+            errors = "; ".join(f"{e['action']} taken for {e['predicted']} at {e['t']:.1f} s"
+                               for e in result["recognition_errors"]) or "none"
+            print(f"recognition errors ({mode}): {errors}")
+    print(f"recordings: {folder}/sequence{sequence.sequence}_<mode>/game.html (open in a "
+          f"browser), timeline.png, diagram.svg")
     return 1 if failed else 0
 
 

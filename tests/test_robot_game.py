@@ -1,5 +1,6 @@
-"""Integration: the two robots play Table 2's sequence 1 in ESEC mode in one Diagram
-(diagrams/robot_game.py), and the run command's bad input."""
+"""Integration: the two robots play Table 2's sequence 3 in ESEC mode in one Diagram
+(diagrams/robot_game.py; sequence 1 in all three modes is make demo's, tests/test_demo.py),
+and the run command's bad input."""
 import os
 
 import pytest
@@ -8,16 +9,17 @@ from sequences import run as run_command
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SEQUENCE1 = os.path.join(REPO, "sequences", "sequence1.yaml")
+SEQUENCE3 = os.path.join(REPO, "sequences", "sequence3.yaml")
 
 
 @pytest.mark.camera
 @pytest.mark.slow
-def test_sequence1_esec_chains_every_action_on_its_prediction(tmp_path):
-    result = run_command.run(SEQUENCE1, "esec", json_path=str(tmp_path / "game.json"))
+def test_sequence3_esec_chains_every_action_on_its_prediction(tmp_path):
+    result = run_command.run(SEQUENCE3, "esec", json_path=str(tmp_path / "game.json"))
     assert result["finished"] and result["failure"] is None, result["failure"]
     assert result["recognition_errors"] == []
     actions = result["actions"]
-    assert [a["name"] for a in actions] == ["take_down", "hide", "shake", "push", "put_on_top"]
+    assert [a["name"] for a in actions] == ["put_on_top", "shake", "take_down", "hide", "push"]
     assert [a["agent"] for a in actions] == ["left", "right"] * 2 + ["left"]
     for k, a in enumerate(actions):
         assert a["predicted"] == a["name"], a
