@@ -76,7 +76,7 @@ def game_json(run) -> dict:
 
 def plot_timeline(result: dict, path: str) -> None:
     """Figure 4 (top) style: one row per agent, a bar per action, an arrow where the
-    observer acted on its prediction."""
+    observer acted on its prediction (red, with the predicted action, when it was wrong)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -96,8 +96,13 @@ def plot_timeline(result: dict, path: str) -> None:
                 va="center", fontsize=8)
         if a["predicted_at"] is not None:
             other = 1 - row
+            wrong = a["predicted"] != a["name"]
+            color = "tab:red" if wrong else "tab:blue"
             ax.annotate("", xy=(a["predicted_at"], other - 0.3), xytext=(a["predicted_at"], row),
-                        arrowprops=dict(arrowstyle="->", linestyle="--", color="tab:blue"))
+                        arrowprops=dict(arrowstyle="->", linestyle="--", color=color))
+            if wrong:
+                ax.text(a["predicted_at"], 0.5, f" {a['predicted']}?", color=color,
+                        ha="left", va="center", fontsize=8)
     ax.set_yticks(range(len(agents)), [f"{g} robot" for g in agents])
     ax.set_xlabel("time [s]")
     title = f"sequence {result['sequence']}, {result['mode']}"

@@ -47,3 +47,15 @@ def test_an_unknown_class_set_is_bad_input(capsys, tmp_path):
     assert run_command.main([str(scenario)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "library, remaining" in err[0]
+
+
+def test_the_timeline_draws_a_wrong_prediction(tmp_path):
+    actions = [{"name": "hide", "agent": "left", "start": 0.5, "end": 18.0,
+                "predicted": "uncover", "predicted_at": 8.0},
+               {"name": "shake", "agent": "right", "start": 8.0, "end": 25.0,
+                "predicted": None, "predicted_at": None}]
+    result = {"sequence": 1, "mode": "sec", "actions": actions, "completion_time": 24.5,
+              "P": 30.0, "sim_time": 25.5}
+    path = tmp_path / "timeline.png"
+    run_command.plot_timeline(result, str(path))
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
