@@ -116,11 +116,14 @@ DEMONSTRATIONS = {
     # over the block slowly and carefully, the lowering starting before the lift and
     # the travel end (no stop in the air, as the block world's human hide), so the
     # camera sees the block under the rim, and the box over it, for longer than a
-    # column needs (timings chosen so that the rim clears the block by 5 mm, the box
-    # never hangs still in the air for 0.3 s, and it is over the block, lower than the
-    # 2 cm that counts as enclosing touch, for about a second)
-    "hide": (Move((((0.0, 0.0, 0.05 + CLEARANCE), 0.0, 1.0), ((0.22, 0.0, 0.0), 0.0, 1.2),
-                   ((0.0, 0.0, -(0.05 + CLEARANCE)), 0.5, 2.8))),),
+    # column needs (timings chosen so that the rim clears the block by 13 mm, the box
+    # never hangs still in the air, and it is over the block, lower than the 2 cm that
+    # counts as enclosing touch, for about a second). The travel starts 0.2 s into the
+    # rise: the box then reaches the block 0.7 s after it leaves the table, two columns
+    # apart (the block world's hide: 0.8 s); started with the rise, the two fell within
+    # one column, which the SEC (T/N rows only) read as an uncover's first change.
+    "hide": (Move((((0.0, 0.0, 0.05 + CLEARANCE), 0.0, 1.0), ((0.22, 0.0, 0.0), 0.2, 1.2),
+                   ((0.0, 0.0, -(0.05 + CLEARANCE)), 0.7, 2.8))),),
     # push: slide the object along the table
     "push": (Move((((0.12, 0.0, 0.0), 0.0, 2.5),)),),
     # shake: lift, one slow deliberate shake (strokes timed on their own, each lasting at
