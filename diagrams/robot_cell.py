@@ -386,8 +386,16 @@ def save_recording(visualizer, meshcat, path: str | None) -> None:
         f.write(meshcat.StaticHtml())
 
 
+class TimedRun:
+    """A run's real-time factor from its ``sim_time`` and ``wall_time`` (seconds)."""
+
+    @property
+    def rtf(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
 @dataclass
-class ActionRun:
+class ActionRun(TimedRun):
     """The outcome of one robot action (``sequences.robot_action`` writes it as JSON)."""
 
     action: str
@@ -403,10 +411,6 @@ class ActionRun:
     prediction: object
     grasp_offsets: list
     status: object
-
-    @property
-    def rtf(self) -> float:
-        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
 
 
 def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action: str,

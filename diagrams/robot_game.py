@@ -28,7 +28,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.esec_pipeline import add_esec_chain
-from diagrams.robot_cell import (REPO, add_cell_plant, add_predictor, add_robots,
+from diagrams.robot_cell import (REPO, TimedRun, add_cell_plant, add_predictor, add_robots,
                                  add_visualizer, add_watcher, load_scenario, save_recording,
                                  start_simulation)
 from systems.grasp_monitor import GraspMonitor
@@ -136,17 +136,13 @@ def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None)
 
 
 @dataclass
-class GameRun:
+class GameRun(TimedRun):
     sequence: SequenceScenario
     report: object
     fault: object
     sim_time: float
     wall_time: float
     esecs: list
-
-    @property
-    def rtf(self) -> float:
-        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
 
 
 def simulate_game(sequence: SequenceScenario, record: str | None = None,
