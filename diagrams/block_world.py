@@ -18,26 +18,29 @@ import os
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role, SceneGraph
-from pydrake.multibody.parsing import (LoadModelDirectives, Parser, ProcessModelDirectives)
+from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
-from diagrams.esec_pipeline import (PERCEPTIONS, DepthNoiseConfig, EsecChain,  # noqa: F401
-                                    add_esec_chain, add_perception)
-from systems.block_world_actions import ACTIONS, BOX, CONTAINER, COVER, WALL, BlockWorldAction
-from systems.port_types import Esec
-from systems.relation_params import RelationParams
-from systems.scripted_motion import ScriptedMotion
+from esec_drake.block_world.actions import ACTIONS, BOX, CONTAINER, COVER, WALL, BlockWorldAction
+from esec_drake.block_world.scripted_motion import ScriptedMotion
+from esec_drake.diagrams.esec_pipeline import (
+    PERCEPTIONS,
+    DepthNoiseConfig,
+    EsecChain,
+    add_esec_chain,
+    add_perception,
+)
+from esec_drake.event_chain.port_types import Esec
+from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.resources import models_folder, resolve_model_url, scene_file
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MODELS = os.path.join(REPO, "models")
-SCENARIO = os.path.join(REPO, "sequences", "scenes", "block_world.yaml")
+SCENARIO = scene_file("scenes/block_world.yaml")
 SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
 
 
@@ -45,7 +48,8 @@ SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
 class BlockWorldScenario:
     """What to simulate: an action variant, its scene, the camera and the front-end.
 
-    ``directives`` is a model-directives file relative to the repository (the table);
+    ``directives`` is a model-directives file (the table), a path or a ``package://``
+    URL (``esec_models`` is the package's own models folder);
     ``camera`` is
     Drake's own ``CameraConfig`` (the ESEC's left/right/front/back are its axes);
     ``perception`` is "camera" (render depth + labels, segment) or "oracle" (boxes from
@@ -54,7 +58,7 @@ class BlockWorldScenario:
 
     action: str = "hide"
     variant: int = 0
-    directives: str = "models/block_world/table.dmd.yaml"
+    directives: str = "package://esec_models/block_world/table.dmd.yaml"
     perception: str = "camera"
     camera: CameraConfig = field(default_factory=CameraConfig)
     noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
@@ -127,8 +131,9 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
     plant = MultibodyPlant(0.0)  # a geometry container, never simulated
     plant.RegisterAsSourceForSceneGraph(scene_graph)
     parser = Parser(plant)
-    parser.package_map().PopulateFromFolder(MODELS)
-    ProcessModelDirectives(LoadModelDirectives(os.path.join(REPO, scenario.directives)), plant, parser)
+    parser.package_map().PopulateFromFolder(models_folder())
+    ProcessModelDirectives(LoadModelDirectives(resolve_model_url(parser, scenario.directives)),
+                           plant, parser)
     for obj in action.objects:
         if obj.kind != "ground":
             parser.AddModelsFromString(block_sdf(obj), "sdf")
@@ -198,8 +203,9 @@ def simulate(world: BlockWorld, record: str | None = None, svg: str | None = Non
 
 def write_diagram_svg(diagram, path: str) -> str:
     """Draw the Diagram with graphviz; without ``dot`` write the .dot text instead."""
-    import pydot
     import shutil
+
+    import pydot
     dot = diagram.GetGraphvizString(max_depth=1)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     if shutil.which("dot") is None:

@@ -8,19 +8,19 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.geometry import MakeRenderEngineVtk
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
-from systems.depth_segmentation import DepthNoise
-from systems.geometry_oracle import GeometryOracle
-from systems.object_perception import ObjectPerception
-from systems.esec_accumulator import EsecAccumulator
-from systems.port_types import Esec, View
-from systems.relation_params import RelationParams
-from systems.relations import Relations
-from systems.track_source import TrackSource
-from systems.tracks_file import Tracks
-
+from esec_drake.event_chain.esec_accumulator import EsecAccumulator
+from esec_drake.event_chain.port_types import Esec
+from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.event_chain.relations import Relations
+from esec_drake.perception.depth_segmentation import DepthNoise
+from esec_drake.perception.geometry_oracle import GeometryOracle
+from esec_drake.perception.object_perception import ObjectPerception
+from esec_drake.perception.observations import View
+from esec_drake.perception.track_source import TrackSource
+from esec_drake.perception.tracks_file import Tracks
 
 PERCEPTIONS = ("camera", "oracle")
 

@@ -33,18 +33,23 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 from pydrake.systems.sensors import CameraConfig
 
-from diagrams.esec_pipeline import DepthNoiseConfig, EsecChain, add_esec_chain, add_perception
-from systems.dmp_trajectory_source import DmpTrajectorySource, hand_down
-from systems.grasp_monitor import GraspMonitor, MonitoredRobot, declare_grasp_welds
-from systems.hand_controller import HandController
-from systems.port_types import GROUND, HAND, OBJECT, ActionTargets, RobotCommand
-from systems.predictor import Predictor
-from systems.relation_params import RelationParams
-from systems.robot_actions import ACTIONS, MotionParams, check_targets
+from esec_drake.diagrams.esec_pipeline import (
+    DepthNoiseConfig,
+    EsecChain,
+    add_esec_chain,
+    add_perception,
+)
+from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.perception.observations import GROUND, HAND, OBJECT
+from esec_drake.prediction.predictor import Predictor
+from esec_drake.resources import models_folder, resolve_model_url, scene_file
+from esec_drake.robot.action_plans import ACTIONS, MotionParams, check_targets
+from esec_drake.robot.commands import ActionTargets, RobotCommand
+from esec_drake.robot.dmp_trajectory_source import DmpTrajectorySource, hand_down
+from esec_drake.robot.grasp_monitor import GraspMonitor, MonitoredRobot, declare_grasp_welds
+from esec_drake.robot.hand_controller import HandController
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MODELS = os.path.join(REPO, "models")
-SCENARIO = os.path.join(REPO, "sequences", "scenes", "robot_cell.yaml")
+SCENARIO = scene_file("scenes/robot_cell.yaml")
 
 
 @dataclass
@@ -93,7 +98,7 @@ class RobotCellScenario:
     relations: RelationParams = field(default_factory=RelationParams)
     motion: MotionParams = field(default_factory=MotionParams)
     grasp_tolerance: float = 0.015
-    library: str = "libraries/block_world_esec.json"
+    library: str = ""
 
     def configuration(self, name: str) -> CellConfiguration:
         if name not in self.configurations:
@@ -159,8 +164,8 @@ def robot_model(plant, arm, hand, plant_context) -> MultibodyPlant:
     cell's plant carries the grasp welds, which IK would treat as constraints)."""
     model_plant = MultibodyPlant(0.0)
     parser = Parser(model_plant)
-    parser.package_map().PopulateFromFolder(MODELS)
-    (model,) = parser.AddModels(os.path.join(MODELS, "robot_cell", "iiwa14.sdf"))
+    parser.package_map().PopulateFromFolder(models_folder())
+    (model,) = parser.AddModels(os.path.join(models_folder(), "robot_cell", "iiwa14.sdf"))
     base = plant.GetFrameByName("iiwa_link_0", arm)
     model_plant.WeldFrames(model_plant.world_frame(), model_plant.GetFrameByName("iiwa_link_0", model),
                            base.CalcPoseInWorld(plant_context))
@@ -192,8 +197,8 @@ def add_cell_plant(builder, scenario: RobotCellScenario, config: str) -> CellPla
     cell_config = scenario.configuration(config)
     plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     parser = Parser(plant)
-    parser.package_map().PopulateFromFolder(MODELS)
-    ProcessModelDirectives(LoadModelDirectives(os.path.join(REPO, cell_config.directives)),
+    parser.package_map().PopulateFromFolder(models_folder())
+    ProcessModelDirectives(LoadModelDirectives(resolve_model_url(parser, cell_config.directives)),
                            plant, parser)
     object_bodies = {}
     for name in cell_config.objects:
@@ -262,8 +267,8 @@ def add_predictor(builder, scenario: RobotCellScenario, esec_port, mode: str = "
                   name: str = "predictor", classes=None) -> Predictor:
     """A Predictor with the block-world library (``scenario.library``, ESEC or SEC),
     restricted to ``classes`` when given (its calibrated thresholds are kept)."""
-    from sequences.study import load_library
-    library = load_library(os.path.join(REPO, scenario.library), mode)
+    from esec_drake.prediction.library import load_library
+    library = load_library(scenario.library, mode)
     if classes is not None:
         unknown = set(classes) - set(library.classes)
         if unknown:
@@ -363,7 +368,8 @@ def start_simulation(diagram, monitor: GraspMonitor, visualizer=None, svg: str |
     off) and, with a visualizer, recording; ``svg`` draws the Diagram first.
     Returns (simulator, its root context); the caller calls Initialize."""
     from pydrake.systems.analysis import Simulator
-    from diagrams.block_world import write_diagram_svg
+
+    from esec_drake.diagrams.block_world import write_diagram_svg
     if svg:
         write_diagram_svg(diagram, svg)
     simulator = Simulator(diagram)
@@ -419,7 +425,8 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
     """One robot performs one action from configuration ``config``'s initial state while
     the camera pipeline watches its hand; the other robot stays at home."""
     import time
-    from systems.port_types import DONE, FAILED
+
+    from esec_drake.robot.commands import DONE, FAILED
 
     targets = scenario.targets(config, action)
     meshcat = Meshcat() if record else None

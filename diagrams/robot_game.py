@@ -27,14 +27,22 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
 
-from diagrams.esec_pipeline import add_esec_chain
-from diagrams.robot_cell import (REPO, TimedRun, add_cell_plant, add_predictor, add_robots,
-                                 add_visualizer, add_watcher, load_scenario, save_recording,
-                                 start_simulation)
-from systems.grasp_monitor import GraspMonitor
-from systems.observation_gate import ObservationGate
-from systems.sequencer import Sequencer
-from systems.sequencer_core import SequenceStep
+from esec_drake.diagrams.esec_pipeline import add_esec_chain
+from esec_drake.diagrams.robot_cell import (
+    TimedRun,
+    add_cell_plant,
+    add_predictor,
+    add_robots,
+    add_visualizer,
+    add_watcher,
+    load_scenario,
+    save_recording,
+    start_simulation,
+)
+from esec_drake.game.observation_gate import ObservationGate
+from esec_drake.game.sequencer import Sequencer
+from esec_drake.game.sequencer_core import SequenceStep
+from esec_drake.robot.grasp_monitor import GraspMonitor
 
 MODES = ("none", "sec", "esec")
 PREDICT_AMONG = ("library", "remaining")
@@ -52,7 +60,7 @@ class SequenceScenario:
     config: str = "1"
     actions: list[str] = field(default_factory=list)
     agents: list[str] = field(default_factory=lambda: ["left", "right"])
-    cell: str = "sequences/scenes/robot_cell.yaml"
+    cell: str = "scenes/robot_cell.yaml"
     mode: str = "esec"
     predict_among: str = "library"
     start_time: float = 0.5
@@ -63,6 +71,9 @@ def load_sequence(path: str, **overrides) -> SequenceScenario:
     scenario = yaml_load_typed(schema=SequenceScenario, filename=path,
                                defaults=SequenceScenario())
     scenario = dataclasses.replace(scenario, **overrides)
+    # the cell file is named relative to the sequence file's folder
+    scenario = dataclasses.replace(
+        scenario, cell=os.path.join(os.path.dirname(os.path.abspath(path)), scenario.cell))
     if scenario.mode not in MODES:
         raise ValueError(f"unknown mode {scenario.mode!r}; valid: {', '.join(MODES)}")
     if scenario.predict_among not in PREDICT_AMONG:
@@ -90,7 +101,7 @@ class RobotGame:
 
 
 def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None) -> RobotGame:
-    scenario = load_scenario(os.path.join(REPO, sequence.cell))
+    scenario = load_scenario(sequence.cell)
     steps = [SequenceStep(action, sequence.agents[k % 2], scenario.targets(sequence.config, action))
              for k, action in enumerate(sequence.actions)]
     for agent in sequence.agents:

@@ -35,8 +35,8 @@ CAMERA_RATE = 30.0
 
 def eight_object_tracks():
     """The hide choreography plus three more distractor blocks: 8 objects, 30 fps."""
-    from systems.block_world_actions import hide
-    from systems.tracks_file import tracks_from_arrays
+    from esec_drake.block_world.actions import hide
+    from esec_drake.perception.tracks_file import tracks_from_arrays
     act = hide(0)
     times = np.arange(int(act.duration * CAMERA_RATE) + 1) / CAMERA_RATE
     boxes = np.stack([act.choreography.boxes(act.names, t) for t in times])
@@ -48,7 +48,7 @@ def eight_object_tracks():
 
 
 def bench_tracks(repeats: int) -> dict:
-    from diagrams.esec_pipeline import encode_tracks
+    from esec_drake.diagrams.esec_pipeline import encode_tracks
     tracks = eight_object_tracks()
     rates = []
     for _ in range(repeats):
@@ -61,7 +61,8 @@ def bench_tracks(repeats: int) -> dict:
 
 def bench_scene(perception: str, width: int, height: int, seconds: float, repeats: int) -> dict:
     from pydrake.systems.analysis import Simulator
-    from diagrams.block_world import SCENARIO, build_block_world, load_scenario
+
+    from esec_drake.diagrams.block_world import SCENARIO, build_block_world, load_scenario
     scenario = load_scenario(SCENARIO, perception=perception)
     camera = copy.copy(scenario.camera)
     camera.width, camera.height = width, height
@@ -82,7 +83,7 @@ def bench_scene(perception: str, width: int, height: int, seconds: float, repeat
 
 def bench_chain(repeats: int) -> float:
     """Median seconds for 1.2 million chaining cases (draws + evaluation, no plots)."""
-    from sequences.chain import draw_table1, evaluate
+    from esec_drake.cli.chain import draw_table1, evaluate
     runs = []
     for seed in range(repeats):
         start = time.perf_counter()
@@ -94,7 +95,8 @@ def bench_chain(repeats: int) -> float:
 def bench_robot_cell(perception: str) -> dict:
     """Real-time factor of one robot action in the full robot-cell Diagram."""
     import dataclasses
-    from diagrams.robot_cell import load_scenario, simulate_action
+
+    from esec_drake.diagrams.robot_cell import load_scenario, simulate_action
     scenario = dataclasses.replace(load_scenario(), perception=perception)
     run = simulate_action(scenario, "1", "left", "take_down")
     label = ("(e) robot cell, one arm + camera pipeline 320x240" if perception == "camera"
@@ -102,12 +104,13 @@ def bench_robot_cell(perception: str) -> dict:
     return {"what": label, "rtf": run.rtf, "ok": run.success}
 
 
-def bench_game(sequence: str = "sequences/sequence1.yaml", mode: str = "esec") -> dict:
+def bench_game(sequence: str = "sequence1.yaml", mode: str = "esec") -> dict:
     """Real-time factor of a whole game in one Diagram."""
     import os
-    from diagrams.robot_cell import REPO
-    from diagrams.robot_game import load_sequence, simulate_game
-    run = simulate_game(load_sequence(os.path.join(REPO, sequence), mode=mode))
+
+    from esec_drake.diagrams.robot_game import load_sequence, simulate_game
+    from esec_drake.resources import scene_file
+    run = simulate_game(load_sequence(scene_file(sequence), mode=mode))
     return {"what": f"(f) full loop: {os.path.basename(sequence)}, {mode}, two arms + camera",
             "rtf": run.rtf, "ok": run.report.finished and run.fault is None}
 
@@ -128,7 +131,7 @@ def main(argv=None) -> int:
         print(f"{r['what']:58} {r['fps']:9.0f} {r['fps'] / CAMERA_RATE:9.1f}  {target}")
     print(f"{'(c) chaining, 1.2 million cases (Table 1 draws x 120 orders)':58} "
           f"{bench_chain(args.repeats):8.2f} s {'':9}  <= 2 s")
-    from systems.predictor_core import bench_update
+    from esec_drake.prediction.predictor_core import bench_update
     print(f"{'(d) Predictor update, 200 templates, column 8':58} "
           f"{bench_update(200, 8) * 1000:7.3f} ms {'':9}  <= 1 ms")
     for perception in ("camera", "oracle"):

@@ -31,11 +31,11 @@ import time
 
 import numpy as np
 
-from systems.chain_timing import completion_time, predictive_power, schedule
+from esec_drake.game.timing import completion_time, percent_time_saved, schedule
+from esec_drake.resources import reference_file
 
 ACTIONS = ("take_down", "put_on_top", "shake", "push", "hide")
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PAPER_TABLES = os.path.join(REPO, "reference", "paper_tables.json")
+PAPER_TABLES = reference_file("paper_tables.json")
 ORDERS = np.array(list(itertools.permutations(range(len(ACTIONS)))))  # (120, 5)
 EXAMPLE = ("hide", "shake", "take_down", "push", "put_on_top")      # Figure 4, top
 MODES = ("none", "sec", "esec")
@@ -138,7 +138,7 @@ def summarise(times: dict, columns) -> dict:
     for mode in ("sec", "esec"):
         t = times[mode][:, columns]
         out[mode] = {"mean": float(t.mean()), "sd": float(t.std()),
-                     "P": predictive_power(t, none)}
+                     "P": percent_time_saved(t, none)}
     return out
 
 

@@ -1,6 +1,6 @@
 """The main job: two robots chain five actions on each other's predictions (Table 2).
 
-    python -m sequences.demo [--out DIR] [--sequence sequences/sequence1.yaml]
+    python -m sequences.demo [--out DIR] [--sequence sequence1]
                              [--modes none,sec,esec] [--no-hide]
 
 First, briefly, the block-world Hide watched by the camera: its ESEC in the layout of the
@@ -18,12 +18,12 @@ import json
 import os
 import sys
 
-from diagrams.block_world import simulate_scene
-from sequences.encode import write_json_atomically
-from systems.esec_table import format_esec
+from esec_drake.diagrams.block_world import simulate_scene
+from esec_drake.event_chain.esec_table import format_esec
+from esec_drake.output_files import write_json
+from esec_drake.resources import reference_file, sequence_file
 
-REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                         "reference", "figure1_hide_esec.json")
+REFERENCE = reference_file("figure1_hide_esec.json")
 
 
 def compare_with_figure1(esec, reference_path: str = REFERENCE) -> str:
@@ -70,8 +70,9 @@ def table2(results: dict, sequence: int, paper: dict) -> str:
 
 
 def play_game(args) -> int:
-    from sequences.run import run as run_game
-    from diagrams.robot_game import load_sequence
+    from esec_drake.cli.run import run as run_game
+    from esec_drake.diagrams.robot_game import load_sequence
+    args.sequence = sequence_file(args.sequence)
     sequence = load_sequence(args.sequence)
     folder = os.path.join(args.out, "game")
     results, failed = {}, False
@@ -115,7 +116,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m sequences.demo", description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="out")
     p.add_argument("--variant", type=int, default=0, help="block-world Hide variant")
-    p.add_argument("--sequence", default=os.path.join("sequences", "sequence1.yaml"))
+    p.add_argument("--sequence", default="sequence1",
+                   help="a sequence file, or a shipped one's name (default sequence1)")
     p.add_argument("--modes", default="none,sec,esec")
     p.add_argument("--no-hide", action="store_true", help="skip the block-world Hide")
     args = p.parse_args(argv)
@@ -137,13 +139,13 @@ def hide_demo(args) -> int:
     print(format_esec(run.esec))
     print()
     print(compare_with_figure1(run.esec))
-    from sequences.encode import format_prediction, prediction_entry
-    from sequences.study import DEFAULT_LIBRARY, load_library
+    from esec_drake.cli.encode import format_prediction, prediction_entry
+    from esec_drake.prediction.library import DEFAULT_LIBRARY, load_library
     for mode in ("esec", "sec"):   # Figure 1: the ESEC knows the Hide at C4
         chain = run.esec if mode == "esec" else run.esec.sec()
         print(format_prediction(prediction_entry(load_library(DEFAULT_LIBRARY, mode), chain), chain))
     path = os.path.join(args.out, "hide_esec.json")
-    write_json_atomically(path, run.esec.to_json())
+    write_json(path, run.esec.to_json())
     print(f"\nsimulated {run.sim_time:.1f} s in {run.wall_time:.1f} s "
           f"(real-time factor {run.sim_time / run.wall_time:.1f})")
     print(f"wrote {path}, {record} (open in a browser), "

@@ -24,37 +24,17 @@ action is predicted. A missing or bad library is exit status 2 with one line.
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import sys
-import tempfile
 
-from systems.esec_table import format_esec
-from systems.tracks_file import TracksError, load_tracks
+from esec_drake.event_chain.esec_table import format_esec
+from esec_drake.output_files import write_json
+from esec_drake.perception.tracks_file import TracksError, load_tracks
 
 EXIT_BAD_INPUT = 2
 
 
 class InputError(Exception):
     """Bad input from the command line: reported as one line, exit status 2."""
-
-
-def write_json_atomically(path: str, data: dict) -> None:
-    """Write JSON so that a reader never sees a half-written file."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=1)
-            f.write("\n")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def parse_args(argv):
@@ -81,17 +61,16 @@ def load_prediction_library(args):
         raise InputError("--library needs --predict")
     if not args.predict:
         return None
-    from sequences.study import DEFAULT_LIBRARY, StudyInputError, load_library
+    from esec_drake.prediction.library import DEFAULT_LIBRARY, LibraryError, load_library
     try:
         return load_library(args.library or DEFAULT_LIBRARY, "sec" if args.sec else "esec")
-    except StudyInputError as e:
+    except LibraryError as e:
         raise InputError(str(e))
 
 
 def prediction_entry(library, esec) -> dict:
     """``"prediction"`` of the output JSON: the causal prediction over the whole chain."""
-    from sequences.study import predictive_power
-    from systems.predictor_core import predict
+    from esec_drake.prediction.predictor_core import predict, predictive_power
     pred = predict(library, esec)
     if pred.action is None:
         return {"action": None, "column": None, "t": None, "P": None, "mode": library.mode}
@@ -116,7 +95,7 @@ def run(args) -> dict:
         raise InputError("give either a TRACKS.json file or --scene NAME")
     library = load_prediction_library(args)  # before any work: a bad library writes nothing
     if args.tracks is not None:
-        from diagrams.esec_pipeline import encode_tracks
+        from esec_drake.diagrams.esec_pipeline import encode_tracks
         try:
             esec = encode_tracks(load_tracks(args.tracks))
         except FileNotFoundError:
@@ -124,7 +103,7 @@ def run(args) -> dict:
         except TracksError as e:
             raise InputError(str(e))
     else:
-        from diagrams.block_world import PERCEPTIONS, SCENES, simulate_scene
+        from esec_drake.diagrams.block_world import PERCEPTIONS, SCENES, simulate_scene
         if args.scene not in SCENES:
             raise InputError(f"unknown scene {args.scene!r}; valid scenes: {', '.join(sorted(SCENES))}")
         if args.perception not in PERCEPTIONS:
@@ -146,7 +125,7 @@ def run(args) -> dict:
             data["prediction"] = prediction_entry(library, esec)
             print(format_prediction(data["prediction"], esec))
     if args.json:
-        write_json_atomically(args.json, data)
+        write_json(args.json, data)
         print(f"wrote {args.json}")
     return data
 

@@ -20,10 +20,10 @@ import argparse
 import dataclasses
 import sys
 
-from diagrams.robot_cell import SCENARIO, load_scenario, simulate_action
-from sequences.encode import write_json_atomically
-from systems.esec_table import format_esec
-from systems.robot_actions import ACTIONS
+from esec_drake.diagrams.robot_cell import SCENARIO, load_scenario, simulate_action
+from esec_drake.event_chain.esec_table import format_esec
+from esec_drake.output_files import write_json
+from esec_drake.robot.action_plans import ACTIONS
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
@@ -95,7 +95,7 @@ def main(argv=None) -> int:
              if result["predicted"] else ""))
     print(f"  {run.sim_time:.1f} s simulated in {run.wall_time:.1f} s (real-time factor {run.rtf:.2f})")
     if args.json:
-        write_json_atomically(args.json, result)
+        write_json(args.json, result)
         print(f"  wrote {args.json}")
     if args.record:
         print(f"  recording: {args.record}")

@@ -26,15 +26,17 @@ import argparse
 import os
 import sys
 
-from diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
-from sequences.encode import write_json_atomically
+from esec_drake.diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
+from esec_drake.output_files import write_json
+from esec_drake.resources import sequence_file
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
 
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="python -m sequences.run", description=__doc__.split("\n\n")[0])
-    p.add_argument("scenario", help="a sequence file, e.g. sequences/sequence1.yaml")
+    p.add_argument("scenario", help="a sequence file, or a shipped one's name "
+                   "(sequence1, sequence2, sequence3)")
     p.add_argument("--mode", default=None, help="none, sec or esec (default: the file's)")
     p.add_argument("--record", metavar="DIR", help="Meshcat recording, Diagram SVG, timeline PNG")
     p.add_argument("--json", metavar="OUT.json", help="the result as JSON")
@@ -124,12 +126,13 @@ def run(path: str, mode: str | None = None, record: str | None = None,
     if record:
         plot_timeline(result, os.path.join(record, "timeline.png"))
     if json_path:
-        write_json_atomically(json_path, result)
+        write_json(json_path, result)
     return result
 
 
 def main(argv=None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    args.scenario = sequence_file(args.scenario)
     try:
         if args.mode is not None and args.mode not in MODES:
             raise ValueError(f"unknown mode {args.mode!r}; valid: {', '.join(MODES)}")

@@ -7,7 +7,7 @@ sequence: 2
 config: "2"
 actions: [push, put_on_top, shake, hide, take_down]
 agents: [left, right]
-cell: sequences/scenes/robot_cell.yaml
+cell: scenes/robot_cell.yaml  # relative to this file
 mode: esec
 # library: the observer predicts among every class of the block-world library (Table 1's
 # moments were found among the ten VR actions); remaining: the actions not yet done

@@ -56,8 +56,15 @@ import time
 import traceback
 import zlib
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_LIBRARY = os.path.join(REPO, "libraries", "block_world.json")
+from esec_drake.prediction.library import (
+    DEFAULT_LIBRARY,
+    LibraryError,
+    library_paths,
+    load_library,
+    save_library,
+)
+from esec_drake.prediction.predictor_core import predictive_power
+
 MODES = ("esec", "sec")
 PERCEPTIONS = ("camera", "oracle")
 EVAL_BASE = 100000          # evaluation variant = seed * EVAL_BASE + i
@@ -106,79 +113,8 @@ def noise_seed(action: str, variant: int) -> int:
 
 def available_actions() -> list[str]:
     """The actions of the block world, read now (others add to ACTIONS over time)."""
-    from systems import block_world_actions
-    return list(block_world_actions.ACTIONS)
-
-
-# ----------------------------------------------------------------------------- libraries
-
-def library_paths(path: str) -> dict[str, str]:
-    """The two library files a --library PATH names: ``<stem>_esec.json``, ``<stem>_sec.json``
-    (a directory PATH stands for ``PATH/block_world.json``)."""
-    path = os.fspath(path)
-    if os.path.isdir(path) or path.endswith(("/", os.sep)):
-        path = os.path.join(path, os.path.basename(DEFAULT_LIBRARY))
-    stem = path[:-5] if path.endswith(".json") else path
-    for suffix in ("_esec", "_sec"):
-        if stem.endswith(suffix):
-            stem = stem[: -len(suffix)]
-            break
-    return {mode: f"{stem}_{mode}.json" for mode in MODES}
-
-
-def load_library(path: str, mode: str):
-    """The ``mode`` library of --library PATH; a missing or bad file is a StudyInputError."""
-    from systems.predictor_core import TemplateLibrary
-    file = library_paths(path)[mode]
-    if not os.path.isfile(file):
-        raise StudyInputError(f"{file}: no such library file (build it with python -m "
-                              f"sequences.study --build-library --library {path})")
-    try:
-        library = TemplateLibrary.load(file)
-    except ValueError as e:
-        raise StudyInputError(str(e).splitlines()[0]) from None
-    if library.mode != mode:
-        raise StudyInputError(f"{file}: field 'mode': expected {mode!r}, got {library.mode!r}")
-    return library
-
-
-def library_text(data: dict) -> str:
-    """An esec-library/1 document as JSON text with one template chain per line (a
-    quarter of the size of indented JSON; ``TemplateLibrary.load`` reads either)."""
-    compact = lambda v: json.dumps(v, separators=(",", ":"))
-    lines = ["{"]
-    lines += [f" {json.dumps(k)}: {json.dumps(v)}," for k, v in data.items() if k != "templates"]
-    lines.append(' "templates": {')
-    classes = list(data["templates"].items())
-    for c, (name, chains) in enumerate(classes):
-        lines.append(f"  {json.dumps(name)}: [")
-        lines += [f"   {compact(e)}{',' if i < len(chains) - 1 else ''}"
-                  for i, e in enumerate(chains)]
-        lines.append(f"  ]{',' if c < len(classes) - 1 else ''}")
-    lines += [" }", "}"]
-    return "\n".join(lines) + "\n"
-
-
-def write_text_atomically(path: str, text: str) -> None:
-    """Write a file so that a reader never sees it half-written."""
-    import tempfile
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
-def save_library(library, file: str) -> None:
-    write_text_atomically(file, library_text(library.to_json()))
+    from esec_drake.block_world.actions import ACTIONS
+    return list(ACTIONS)
 
 
 # ----------------------------------------------------------------------------- chains
@@ -214,7 +150,7 @@ def _simulate_task(task):
     """Worker: simulate one (action, variant, perception, sigma_mm, dropout)."""
     action, variant, perception, sigma_mm, dropout = task
     try:
-        from diagrams.block_world import DepthNoiseConfig, simulate_scene
+        from esec_drake.diagrams.block_world import DepthNoiseConfig, simulate_scene
         noise = DepthNoiseConfig(sigma_mm / 1000.0, dropout, noise_seed(action, variant))
         run = simulate_scene(action, variant, perception, noise=noise)
         return task, run.esec.to_json(), None
@@ -224,7 +160,7 @@ def _simulate_task(task):
 
 
 def _worker_init():
-    import diagrams.block_world  # noqa: F401  (Drake and the scene once per worker)
+    import esec_drake.diagrams.block_world  # noqa: F401  (Drake and the scene once per worker)
 
 
 class Progress:
@@ -295,8 +231,8 @@ class ChainSource:
     def chains(self, actions, variants, perception: str, sigma_mm: float = 0.0,
                dropout: float = 0.0, label: str = "") -> dict:
         """{action: [Esec per variant, in order]}, simulating what is not cached."""
-        from sequences.encode import write_json_atomically
-        from systems.port_types import Esec
+        from esec_drake.event_chain.port_types import Esec
+        from esec_drake.output_files import write_json
         folder = chain_folder(self.out, perception, sigma_mm, dropout)
         fingerprint = chain_fingerprint()
         found, tasks, stale = {}, [], 0
@@ -331,7 +267,7 @@ class ChainSource:
                         sys.stderr.write(error[1])
                         raise StudyFailed(f"simulating {action} variant {variant} "
                                           f"({perception}): {error[0]}")
-                    write_json_atomically(chain_file(folder, action, variant),
+                    write_json(chain_file(folder, action, variant),
                                           {**data, "source_fingerprint": fingerprint})
                     found[(action, variant)] = Esec.from_json(data)
                     bar.step()
@@ -344,13 +280,6 @@ class ChainSource:
 
 
 # ----------------------------------------------------------------------------- trials
-
-def predictive_power(t_pred: float | None, tot: float | None) -> float | None:
-    """P = (1 - t_pred / tot) * 100, or None without a prediction moment or a duration."""
-    if t_pred is None or tot is None or not tot > 0:
-        return None
-    return (1.0 - t_pred / tot) * 100.0
-
 
 def trial_record(action: str, variant: int, mode: str, esec, prediction,
                  oracle_column: int | None) -> dict:
@@ -376,7 +305,7 @@ def _round(x, digits: int = 6):
 def evaluate(chains: dict, variants: list[int], libraries: dict) -> list[dict]:
     """Trials (one per action, variant and mode) of ``chains`` {action: [Esec]} against
     ``libraries`` {mode: TemplateLibrary}; oracle columns over all of ``chains``."""
-    from systems.predictor_core import oracle_columns, predict
+    from esec_drake.prediction.predictor_core import oracle_columns, predict
     trials = []
     for mode in MODES:
         library = libraries[mode]
@@ -533,7 +462,8 @@ def format_table(summary: dict) -> str:
 def table1_text(summary: dict) -> str:
     """Our median durations and prediction moments beside the paper's Table 1 (seconds;
     the paper's numbers are means, with standard deviations)."""
-    with open(os.path.join(REPO, "reference", "paper_tables.json")) as f:
+    from esec_drake.resources import reference_file
+    with open(reference_file("paper_tables.json")) as f:
         paper = json.load(f)["table1_human_demonstration"]
     per = summary["per_action"]
     lines = [f"{'Table 1':11} {'duration':>9} {'paper':>11} {'ESEC pred.':>11} {'paper':>10}"
@@ -721,7 +651,7 @@ def check_args(args) -> list[str]:
 
 def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
     """Simulate the training variants with the oracle, calibrate both modes, write them."""
-    from systems.predictor_core import calibrate
+    from esec_drake.prediction.predictor_core import calibrate
     variants = train_variants(args.seed, args.train)
     chains = source.chains(actions, variants, "oracle", label="training (oracle)")
     meta = {"built_by": "python -m sequences.study --build-library",
@@ -789,10 +719,10 @@ def run(args) -> dict:
     summary["config"] = _config(args, actions, libraries, args.perception, args.noise_mm,
                                 args.dropout)
     summary["wall_time_s"] = round(time.perf_counter() - started, 2)
-    from sequences.encode import write_json_atomically
+    from esec_drake.output_files import write_json
     results = {"format": "esec-study/1", "trials": trials, "summary": summary}
     path = os.path.join(args.out, "results.json")
-    write_json_atomically(path, results)
+    write_json(path, results)
     noise = (f", sigma {args.noise_mm:g} mm, dropout {args.dropout:g}"
              if args.perception == "camera" else "")
     print(f"\n{len(actions)} actions x {args.variants} variants, {args.perception}{noise}; "
@@ -818,9 +748,9 @@ def run_sweep(source, args, actions, libraries, started) -> dict:
     config = _config(args, actions, libraries, "camera", None, None)
     data = {"format": "esec-sweep/1", "config": config, "levels": levels, "chains": source.log,
             "wall_time_s": round(time.perf_counter() - started, 2)}
-    from sequences.encode import write_json_atomically
+    from esec_drake.output_files import write_json
     path = os.path.join(args.out, "sweep.json")
-    write_json_atomically(path, data)
+    write_json(path, data)
     print()
     print(format_sweep(levels))
     print(f"wrote {path} ({data['wall_time_s']:.1f} s)")
@@ -844,7 +774,7 @@ def format_sweep(levels: list[dict]) -> str:
 def main(argv=None) -> int:
     try:
         run(parse_args(argv))
-    except StudyInputError as e:
+    except (StudyInputError, LibraryError) as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except StudyFailed as e:

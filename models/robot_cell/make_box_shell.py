@@ -28,7 +28,7 @@ _FACES = (((0, 1, 3, 2), (-1, 0, 0)), ((4, 6, 7, 5), (1, 0, 0)),
 
 def collision_plates(sdf: str = BOX_SDF) -> list[tuple[np.ndarray, np.ndarray]]:
     """(X_BP as a 4x4, size xyz) of every collision plate of the box's link, in name order."""
-    from pydrake.geometry import Role, SceneGraph
+    from pydrake.geometry import SceneGraph
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
 

@@ -3,7 +3,7 @@
 # (and variant) is chosen on the command line: every block-world action uses this scene.
 action: hide
 variant: 0
-directives: models/block_world/table.dmd.yaml
+directives: package://esec_models/block_world/table.dmd.yaml
 perception: camera
 camera:
   name: front

@@ -8,7 +8,7 @@
 # robot's own frame: forward, left).
 configurations:
   "1":
-    directives: models/robot_cell/config1.dmd.yaml
+    directives: package://esec_models/robot_cell/config1.dmd.yaml
     objects: [block_1, block_2, block_3, box_1, box_2, box_3, box_4]
     actions:
       take_down: { object: block_1, to: [0.0, 0.0] }
@@ -17,7 +17,7 @@ configurations:
       push: { object: box_4, by: [0.08, 0.0] }
       put_on_top: { object: block_2, onto: box_2 }
   "2":
-    directives: models/robot_cell/config2.dmd.yaml
+    directives: package://esec_models/robot_cell/config2.dmd.yaml
     objects: [block_1, block_2, block_3, box_1, box_2, box_3, box_4]
     actions:
       take_down: { object: block_1, to: [0.10, -0.26] }
@@ -66,4 +66,4 @@ motion:
   close_lead: 0.27
   sample_spacing: 0.01
 grasp_tolerance: 0.015
-library: libraries/block_world_esec.json
+library: ""  # the template library PATH (as esec study --library); "": the committed one

@@ -1,0 +1,73 @@
+"""Template-library files: where a library PATH's two files are, reading them with
+one-line errors, and writing them compactly.
+
+A library PATH names a pair of ``esec-library/1`` files, one per mode,
+``<stem>_esec.json`` and ``<stem>_sec.json``, where the stem is PATH without ``.json``
+(and without a trailing ``_esec`` / ``_sec``); a directory PATH stands for
+``PATH/block_world.json``. The default is the committed block-world library, package
+data (``libraries/block_world_esec.json`` and ``libraries/block_world_sec.json``).
+"""
+from __future__ import annotations
+
+import json
+import os
+
+from esec_drake.output_files import write_text
+from esec_drake.prediction.predictor_core import MODES, TemplateLibrary
+from esec_drake.resources import library_folder
+
+DEFAULT_LIBRARY = os.path.join(library_folder(), "block_world.json")
+
+
+class LibraryError(Exception):
+    """A missing or bad library file: one line naming the file and the field."""
+
+
+def library_paths(path: str) -> dict[str, str]:
+    """The two library files a library PATH names, {mode: file}."""
+    path = os.fspath(path)
+    if os.path.isdir(path) or path.endswith(("/", os.sep)):
+        path = os.path.join(path, os.path.basename(DEFAULT_LIBRARY))
+    stem = path[:-5] if path.endswith(".json") else path
+    for suffix in ("_esec", "_sec"):
+        if stem.endswith(suffix):
+            stem = stem[: -len(suffix)]
+            break
+    return {mode: f"{stem}_{mode}.json" for mode in MODES}
+
+
+def load_library(path: str | None, mode: str) -> TemplateLibrary:
+    """The ``mode`` library of library PATH (None or "": the default library)."""
+    path = path or DEFAULT_LIBRARY
+    file = library_paths(path)[mode]
+    if not os.path.isfile(file):
+        raise LibraryError(f"{file}: no such library file (build it with esec study "
+                           f"--build-library --library {path})")
+    try:
+        library = TemplateLibrary.load(file)
+    except ValueError as e:
+        raise LibraryError(str(e).splitlines()[0]) from None
+    if library.mode != mode:
+        raise LibraryError(f"{file}: field 'mode': expected {mode!r}, got {library.mode!r}")
+    return library
+
+
+def library_text(data: dict) -> str:
+    """An esec-library/1 document as JSON text with one template chain per line (a
+    quarter of the size of indented JSON; ``TemplateLibrary.load`` reads either)."""
+    compact = lambda v: json.dumps(v, separators=(",", ":"))
+    lines = ["{"]
+    lines += [f" {json.dumps(k)}: {json.dumps(v)}," for k, v in data.items() if k != "templates"]
+    lines.append(' "templates": {')
+    classes = list(data["templates"].items())
+    for c, (name, chains) in enumerate(classes):
+        lines.append(f"  {json.dumps(name)}: [")
+        lines += [f"   {compact(e)}{',' if i < len(chains) - 1 else ''}"
+                  for i, e in enumerate(chains)]
+        lines.append(f"  ]{',' if c < len(classes) - 1 else ''}")
+    lines += [" }", "}"]
+    return "\n".join(lines) + "\n"
+
+
+def save_library(library: TemplateLibrary, file: str) -> None:
+    write_text(file, library_text(library.to_json()))

@@ -1,0 +1,34 @@
+"""`make demo` runs sequences.demo: the camera Hide, its table, the comparison with Figure 1,
+then the robots' game, sequence 1 in the three modes, and its Table-2 comparison; and the
+files a researcher opens afterwards."""
+import json
+
+import pytest
+
+from esec_drake.cli.demo import main
+
+
+@pytest.mark.camera
+def test_demo_writes_table_recording_and_diagram(tmp_path, capsys):
+    assert main(["--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "T/N sub-table identical" in out and "8 columns" in out
+    assert "prediction (ESEC): hide at column C4" in out
+    data = json.loads((tmp_path / "hide_esec.json").read_text())
+    assert data["format"] == "esec/1" and len(data["columns"]) == 8
+    assert (tmp_path / "hide.html").stat().st_size > 100_000
+    assert (tmp_path / "hide_diagram.svg").exists() or (tmp_path / "hide_diagram.dot").exists()
+    # the game: three finished runs, and the table prints a time and a P for each mode
+    table = out[out.index("Table 2, sequence 1"):].splitlines()
+    rows = {line.split()[0]: line.split() for line in table[2:5]}
+    assert set(rows) == {"none", "sec", "esec"}
+    none = float(rows["none"][1])
+    for mode in ("sec", "esec"):
+        assert float(rows[mode][1]) < none and rows[mode][2].startswith("(")
+    assert float(rows["esec"][1]) < float(rows["sec"][1])   # ESEC predicts earlier
+    for mode in ("none", "sec", "esec"):
+        result = json.loads((tmp_path / "game" / f"sequence1_{mode}.json").read_text())
+        assert result["finished"] and result["failure"] is None
+        assert (tmp_path / "game" / f"sequence1_{mode}" / "timeline.png").exists()
+        assert (tmp_path / "game" / f"sequence1_{mode}" / "game.html").exists()
+    assert result["recognition_errors"] == []   # ESEC

@@ -1,0 +1,52 @@
+"""``python -m sequences.robot_action``: bad input is refused before anything runs
+(exit status 2, one line naming the valid values, no JSON written)."""
+import pytest
+
+import esec_drake.cli.robot_action as cli
+from esec_drake.robot.action_plans import ACTIONS
+
+
+@pytest.fixture(autouse=True)
+def no_simulation(monkeypatch):
+    """Bad input must be refused before a simulation starts."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("simulate_action called for bad input")
+    monkeypatch.setattr(cli, "simulate_action", refuse)
+
+
+@pytest.mark.parametrize("args,named,valid", [
+    (["--action", "throw", "--robot", "left"], "unknown action 'throw'", ACTIONS),
+    (["--action", "hide", "--robot", "middle"], "unknown robot 'middle'", ("left", "right")),
+    (["--action", "hide", "--robot", "left", "--config", "3"], "unknown config '3'",
+     ("1", "2")),
+    (["--action", "hide", "--robot", "right", "--perception", "lidar"],
+     "unknown perception 'lidar'", ("camera", "oracle")),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, args, named, valid):
+    out = tmp_path / "run.json"
+    assert cli.main(args + ["--json", str(out)]) == cli.EXIT_BAD_INPUT == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    line = lines[0]
+    assert line.startswith("robot_action: ") and named in line
+    listed = line.split("valid: ", 1)[1]
+    assert [v.strip() for v in listed.split(",")] == list(valid)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_missing_scenario_file_exits_2(tmp_path, capsys):
+    out = tmp_path / "run.json"
+    code = cli.main(["--action", "hide", "--robot", "left",
+                     "--scenario", str(tmp_path / "nope.yaml"), "--json", str(out)])
+    assert code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_missing_required_arguments_is_argparse_usage(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["--action", "hide"])
+    assert exit_info.value.code == 2
+    assert "--robot" in capsys.readouterr().err

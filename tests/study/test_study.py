@@ -1,0 +1,263 @@
+"""`python -m sequences.study` and `encode --predict`: the block-world study in reduced
+form (oracle front-end, one or two actions, two variants), the summary arithmetic on
+synthetic trials (a wrong prediction stays in every denominator) and the prediction key
+of `encode --predict`."""
+import dataclasses
+import json
+import os
+import sys
+
+import pytest
+
+from esec_drake.block_world import actions as bwa
+from esec_drake.cli import study
+from esec_drake.cli.encode import main as encode_main
+from esec_drake.cli.study import main
+from esec_drake.event_chain.port_types import Esec, EsecColumn
+from esec_drake.prediction.predictor_core import Prediction, TemplateLibrary, calibrate
+
+sys.path.insert(0, os.path.dirname(__file__))
+from test_encode_cli import hide_tracks_file  # noqa: E402
+
+TRIAL_KEYS = {"action", "variant", "mode", "predicted", "correct", "prediction_column",
+              "oracle_column", "t_pred", "tot", "P"}
+PLOTS = ("figure3a_P.png", "figure1d_times.png", "confusion_esec.png", "confusion_sec.png")
+
+
+def touch(variant=0):
+    """A made-up second class for the tests: the hide's hand path without the grasp (the
+    hand reaches the cover, which stays put; the block is never covered)."""
+    act = bwa.hide(variant)
+    return dataclasses.replace(act, action="touch",
+                               choreography=dataclasses.replace(act.choreography, grasps=()))
+
+
+def check_trial(t):
+    assert TRIAL_KEYS <= set(t)
+    assert t["mode"] in ("esec", "sec")
+    assert t["correct"] == (t["predicted"] == t["action"])
+    if t["correct"]:
+        assert t["P"] == pytest.approx((1 - t["t_pred"] / t["tot"]) * 100, abs=1e-4)
+    else:
+        assert t["P"] is None
+
+
+def test_reduced_study_build_cache_plots(tmp_path, capsys):
+    lib, out = tmp_path / "lib" / "bw.json", tmp_path / "out"
+    args = ["--actions", "hide", "--variants", "2", "--train", "2", "--library", str(lib),
+            "--out", str(out), "--jobs", "1"]
+    assert main(args + ["--build-library"]) == 0
+    first = capsys.readouterr()
+    assert "2 to simulate" in first.err and "hide" in first.out and "acc ESEC" in first.out
+    for mode in ("esec", "sec"):                       # both modes, esec-library/1 each
+        assert TemplateLibrary.load(tmp_path / "lib" / f"bw_{mode}.json").mode == mode
+    cache = out / "chains" / "oracle-s0-d0"
+    assert sorted(p.name for p in cache.iterdir()) == [
+        "hide-0.json", "hide-1.json", "hide-50000.json", "hide-50001.json"]
+    assert Esec.from_json(json.loads((cache / "hide-1.json").read_text())).columns
+    data = json.loads((out / "results.json").read_text())
+    assert len(data["trials"]) == 4                    # 2 variants x 2 modes
+    for t in data["trials"]:
+        check_trial(t)
+        assert t["variant"] in (0, 1)                  # never a training variant
+    s = data["summary"]
+    assert set(s["per_action"]) == {"hide"} and set(s["overall"]) == {"esec", "sec"}
+    assert s["overall"]["esec"]["trials"] == 2
+    assert s["config"]["perception"] == "oracle"
+    for name in PLOTS:
+        assert (out / name).stat().st_size > 1000
+
+    # the second run evaluates with the saved library and simulates nothing
+    mtime = (cache / "hide-0.json").stat().st_mtime_ns
+    assert main(args) == 0
+    again = capsys.readouterr()
+    assert "2 cached" in again.err and "0 to simulate" in again.err
+    assert (cache / "hide-0.json").stat().st_mtime_ns == mtime
+    assert json.loads((out / "results.json").read_text())["trials"] == data["trials"]
+
+    # a chain made by other code (another fingerprint) is simulated again
+    doc = json.loads((cache / "hide-0.json").read_text())
+    assert doc["source_fingerprint"] == study.chain_fingerprint()
+    (cache / "hide-0.json").write_text(json.dumps({**doc, "source_fingerprint": "old"}))
+    assert main(args) == 0
+    assert "1 to simulate (re-simulating 1 made by other code)" in capsys.readouterr().err
+    assert json.loads((cache / "hide-0.json").read_text())["source_fingerprint"] != "old"
+
+
+def test_the_issue_command_line_one_folder(tmp_path):
+    """--library and --out may be the same folder (the library lands inside it)."""
+    tmp = str(tmp_path)
+    assert main(["--actions", "hide", "--variants", "2", "--train", "2", "--build-library",
+                 "--library", tmp, "--out", tmp, "--jobs", "1"]) == 0
+    assert (tmp_path / "block_world_esec.json").is_file()
+    assert (tmp_path / "block_world_sec.json").is_file()
+    assert len(json.loads((tmp_path / "results.json").read_text())["trials"]) == 4
+
+
+def test_two_classes_predict_and_oracle(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(bwa.ACTIONS, "touch", touch)
+    lib, out = tmp_path / "bw.json", tmp_path / "out"
+    assert main(["--actions", "hide,touch", "--variants", "2", "--train", "2",
+                 "--build-library", "--library", str(lib), "--out", str(out),
+                 "--jobs", "1"]) == 0
+    data = json.loads((out / "results.json").read_text())
+    trials = data["trials"]
+    assert len(trials) == 8
+    for t in trials:
+        check_trial(t)
+        assert t["oracle_column"] is None or 0 <= t["oracle_column"] < t["columns"]
+    hide_esec = [t for t in trials if t["action"] == "hide" and t["mode"] == "esec"]
+    # the two classes share their beginning (approach, touch): not unique at column 0
+    assert all(t["oracle_column"] >= 1 for t in hide_esec)
+    assert all(t["correct"] and 0 < t["t_pred"] < t["tot"] and 0 < t["P"] < 100
+               for t in hide_esec)
+    conf = data["summary"]["confusion"]["esec"]
+    assert conf["true"] == ["hide", "touch"] and conf["predicted"][-1] == "unknown"
+    assert sum(map(sum, conf["counts"])) == 4
+
+
+# ----------------------------------------------------------------------------- summary
+
+def T(action, predicted, mode="esec", column=None, oracle=2, t_pred=None, tot=10.0):
+    correct = predicted == action
+    return {"action": action, "variant": 0, "mode": mode, "predicted": predicted,
+            "correct": correct, "prediction_column": column, "oracle_column": oracle,
+            "t_pred": t_pred, "tot": tot,
+            "P": study.predictive_power(t_pred, tot) if correct else None}
+
+
+def test_summary_keeps_wrong_and_unknown_in_the_denominator():
+    trials = [T("hide", "hide", column=2, t_pred=4.0),        # P 60, on the oracle column
+              T("hide", "hide", column=4, t_pred=6.0),        # P 40, 2 columns late
+              T("hide", "push", column=1, t_pred=1.0),        # wrong: an error, no P
+              T("hide", "unknown"),                           # never predicted: later
+              T("hide", "hide", mode="sec", column=3, t_pred=8.0)]
+    s = study.summarise(trials)
+    e = s["per_action"]["hide"]["esec"]
+    assert (e["trials"], e["correct"], e["wrong"], e["unknown"]) == (4, 2, 1, 1)
+    assert e["accuracy"] == 0.5
+    assert e["median_P"] == pytest.approx(50.0)             # over the correct ones
+    assert e["median_P_all"] == pytest.approx(20.0)         # 60, 40, 0, 0
+    assert e["median_prediction_column"] == 3.0 and e["median_oracle_column"] == 2.0
+    assert e["later"] == 2 and e["later_share"] == pytest.approx(2 / 3)
+    assert e["later_by_columns_mean"] == 2.0 and e["earlier"] == 0
+    assert s["overall"]["sec"]["accuracy"] == 1.0
+    assert s["per_action"]["hide"]["sec"]["median_P"] == pytest.approx(20.0)
+    assert s["checks"]["esec_median_P_ge_sec"] == {"hide": True}
+    conf = s["confusion"]["esec"]
+    assert conf["predicted"] == ["hide", "push", "unknown"] and conf["counts"] == [[2, 1, 1]]
+    table = study.format_table(s)
+    assert "hide" in table and " 50.0%" in table
+
+
+def test_all_wrong_is_zero_accuracy_not_dropped():
+    s = study.summarise([T("push", "hide", column=1, t_pred=1.0) for _ in range(3)])
+    e = s["overall"]["esec"]
+    assert e["accuracy"] == 0.0 and e["trials"] == 3 and e["median_P"] is None
+    assert s["checks"]["esec_median_P_ge_sec"] == {"push": False}
+
+
+def chain(t0=5.0, k=4, tot=10.0):
+    tn = ("N",) * 10
+    cols = tuple(EsecColumn(t0 + j, 30 * j, tn[:-1] + (("T", "N")[j % 2],), tn, tn)
+                 for j in range(k))
+    return Esec({"H": "hand", "1": "a", "2": None, "3": None, "G": "table"}, cols, tot)
+
+
+def test_trial_record_p_is_relative_to_the_first_column():
+    esec = chain(t0=5.0, tot=10.0)
+    rec = study.trial_record("hide", 7, "esec", esec, Prediction("hide", 2, 7.5), 1)
+    assert rec["t_pred"] == pytest.approx(2.5) and rec["P"] == pytest.approx(75.0)
+    assert rec["prediction_column"] == 2 and rec["oracle_column"] == 1 and rec["columns"] == 4
+    wrong = study.trial_record("hide", 7, "esec", esec, Prediction("push", 1, 6.0), 1)
+    assert wrong["correct"] is False and wrong["P"] is None and wrong["t_pred"] == 1.0
+    none = study.trial_record("hide", 7, "sec", esec, Prediction(), 1)
+    assert none["predicted"] == "unknown" and none["t_pred"] is None and none["P"] is None
+
+
+def test_paths_and_bad_options(tmp_path, capsys):
+    assert study.library_paths("libraries/block_world.json") == {
+        "esec": "libraries/block_world_esec.json", "sec": "libraries/block_world_sec.json"}
+    assert study.library_paths("x/lib_sec.json") == study.library_paths("x/lib")
+    assert study.library_paths(tmp_path)["sec"] == str(tmp_path / "block_world_sec.json")
+    assert study.chain_folder("o", "camera", 2.0, 0.05) == os.path.join("o", "chains", "camera-s2-d0.05")
+    assert study.eval_variants(1, 2) == [100000, 100001]
+    assert study.train_variants(1, 2) == [150000, 150001]
+    for argv, word in [(["--actions", "fly"], "fly"),
+                       (["--variants", "0"], "--variants"),
+                       (["--noise-mm", "2"], "--perception camera"),
+                       (["--perception", "lidar"], "lidar"),
+                       (["--library", str(tmp_path / "none.json"), "--actions", "hide"],
+                        "no such library")]:
+        assert main(argv + ["--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("error:") and "\n" not in err and word in err
+
+
+# ----------------------------------------------------------------------------- encode
+
+def write_library(tmp_path, esec):
+    """A two-class library pair around the hide's chain: the other class has the T/N
+    rows flipped, so the hide is recognised part-way through."""
+    flip = {"T": "N", "N": "T"}
+    other = Esec(esec.roles, tuple(dataclasses.replace(c, tn=tuple(flip.get(x, x) for x in c.tn))
+                                   for c in esec.columns), esec.tot)
+    stem = tmp_path / "lib.json"
+    for mode, path in study.library_paths(str(stem)).items():
+        calibrate({"hide": [esec, esec], "other": [other, other]}, mode).save(path)
+    return stem
+
+
+def test_encode_predict_adds_the_prediction(tmp_path, capsys):
+    tracks = hide_tracks_file(tmp_path, t0=100.0)
+    plain = tmp_path / "plain.json"
+    assert encode_main([str(tracks), "--json", str(plain)]) == 0
+    esec = Esec.from_json(json.loads(plain.read_text()))
+    stem = write_library(tmp_path, esec)
+    capsys.readouterr()
+    for extra in ([], ["--sec"]):
+        out = tmp_path / f"pred{len(extra)}.json"
+        assert encode_main([str(tracks), "--predict", "--library", str(stem), "--json", str(out)]
+                           + extra) == 0
+        assert "prediction (" in capsys.readouterr().out
+        pred = json.loads(out.read_text())["prediction"]
+        assert {"action", "column", "t", "P"} <= set(pred)
+        assert pred["action"] == "hide" and pred["mode"] == ("sec" if extra else "esec")
+        assert pred["t"] >= 100.0                                    # the file's clock
+        assert pred["P"] == pytest.approx((1 - (pred["t"] - 100.0) / esec.tot) * 100, abs=1e-2)
+
+
+def test_encode_predict_bad_library_exit_2_no_output(tmp_path, capsys):
+    tracks = hide_tracks_file(tmp_path)
+    out = tmp_path / "out.json"
+    (tmp_path / "bad_esec.json").write_text('{"format": "esec-library/1", "mode": "esec"}')
+    for lib in ("bad.json", "missing.json"):
+        assert encode_main([str(tracks), "--predict", "--library", str(tmp_path / lib),
+                            "--json", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("error:") and "\n" not in err and lib.split(".")[0] in err
+        assert not out.exists()
+
+
+def test_encode_predict_default_library_when_committed(tmp_path, capsys):
+    files = study.library_paths(study.DEFAULT_LIBRARY)
+    if not all(os.path.isfile(f) for f in files.values()):
+        pytest.skip("no committed library yet (python -m sequences.study --build-library)")
+    out = tmp_path / "out.json"
+    assert encode_main([str(hide_tracks_file(tmp_path)), "--predict", "--json", str(out)]) == 0
+    assert "prediction" in json.loads(out.read_text())
+
+
+# ----------------------------------------------------------------------------- full study
+
+@pytest.mark.slow
+def test_full_oracle_study_targets(tmp_path):
+    """The issue's targets with the committed library: 300 trials (oracle), ESEC 100 %
+    correct, later than the oracle in <= 10 %, ESEC median P >= SEC median P for every
+    action. (Its speed target is measured by the study's own wall-time report, not here:
+    tests do not assert wall-clock time.)"""
+    assert main(["--out", str(tmp_path), "--jobs", "2"]) == 0
+    s = json.loads((tmp_path / "results.json").read_text())["summary"]
+    assert s["overall"]["esec"]["accuracy"] == 1.0
+    assert s["overall"]["esec"]["later_share"] <= 0.10
+    assert all(s["checks"]["esec_median_P_ge_sec"].values())
