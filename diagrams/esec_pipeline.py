@@ -39,7 +39,9 @@ def camera_view(X_WC) -> View:
     """The ESEC view axes of a camera: its right, its forward direction projected on the
     table plane, and up."""
     R = X_WC.rotation().matrix()
-    right = R[:, 0].copy(); right[2] = 0.0; right /= np.linalg.norm(right)
+    right = R[:, 0].copy()
+    right[2] = 0.0
+    right /= np.linalg.norm(right)
     up = np.array([0.0, 0.0, 1.0])
     forward = np.cross(up, right)
     return View(tuple(right), tuple(forward), tuple(up))

@@ -30,6 +30,8 @@ import time
 
 import numpy as np
 
+from esec_drake.cli.main import prog as command_prog
+
 CAMERA_RATE = 30.0
 
 
@@ -116,7 +118,7 @@ def bench_game(sequence: str = "sequence1.yaml", mode: str = "esec") -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m sequences.bench", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog=command_prog("bench"), description=__doc__.split("\n\n")[0])
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--seconds", type=float, default=6.0, help="simulated seconds per scene run")
     args = p.parse_args(argv)

@@ -1,6 +1,6 @@
 """Chaining two agents' actions: the paper's Figure 4 and Table 2 (human part).
 
-    python -m sequences.chain --source table1|study:DIR [--draws 10000] [--seed S] [--out DIR]
+    esec chain --source table1|study:DIR [--draws 10000] [--seed S] [--out DIR]
 
 Each draw picks one realisation (duration, ESEC and SEC prediction moments) of each of
 the five actions take_down, put_on_top, shake, push, hide; every draw is played in all
@@ -31,6 +31,7 @@ import time
 
 import numpy as np
 
+from esec_drake.cli.main import prog as command_prog
 from esec_drake.game.timing import completion_time, percent_time_saved, schedule
 from esec_drake.resources import reference_file
 
@@ -84,7 +85,7 @@ def study_realisations(folder: str) -> dict:
         with open(path) as f:
             trials = json.load(f)["trials"]
     except FileNotFoundError:
-        raise SourceError(f"{path}: no such file (run python -m sequences.study --out {folder})")
+        raise SourceError(f"{path}: no such file (run esec study --out {folder})")
     except (json.JSONDecodeError, KeyError, TypeError) as e:
         raise SourceError(f"{path}: not a study results file ({e})")
     table = {}
@@ -259,7 +260,7 @@ def run(source: str, draws: int, seed: int, out: str) -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m sequences.chain", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog=command_prog("chain"), description=__doc__.split("\n\n")[0])
     p.add_argument("--source", default="table1", help="table1 (default) or study:DIR")
     p.add_argument("--draws", type=int, default=10000)
     p.add_argument("--seed", type=int, default=0)

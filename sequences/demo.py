@@ -1,7 +1,7 @@
 """The main job: two robots chain five actions on each other's predictions (Table 2).
 
-    python -m sequences.demo [--out DIR] [--sequence sequence1]
-                             [--modes none,sec,esec] [--no-hide]
+    esec demo [--out DIR] [--sequence sequence1]
+              [--modes none,sec,esec] [--no-hide]
 
 First, briefly, the block-world Hide watched by the camera: its ESEC in the layout of the
 paper's Figure 1, compared with the figure, and when the committed libraries predict it
@@ -18,6 +18,7 @@ import json
 import os
 import sys
 
+from esec_drake.cli.main import prog as command_prog
 from esec_drake.diagrams.block_world import simulate_scene
 from esec_drake.event_chain.esec_table import format_esec
 from esec_drake.output_files import write_json
@@ -113,7 +114,7 @@ def play_game(args) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m sequences.demo", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog=command_prog("demo"), description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="out")
     p.add_argument("--variant", type=int, default=0, help="block-world Hide variant")
     p.add_argument("--sequence", default="sequence1",

@@ -1,10 +1,9 @@
 """Encode observed manipulation as an event chain.
 
-    python -m sequences.encode TRACKS.json [--sec] [--json OUT.json]
-                               [--predict [--library PATH]]
-    python -m sequences.encode --scene hide [--variant N] [--perception camera|oracle]
-                               [--sec] [--json OUT.json] [--record OUT.html] [--svg OUT.svg]
-                               [--predict [--library PATH]]
+    esec encode TRACKS.json [--sec] [--json OUT.json] [--predict [--library PATH]]
+    esec encode --scene hide [--variant N] [--perception camera|oracle]
+                [--sec] [--json OUT.json] [--record OUT.html] [--svg OUT.svg]
+                [--predict [--library PATH]]
 
 A tracks file (format esec-tracks/1, see README) is replayed through the same
 Relations -> EsecAccumulator Systems that watch the simulated block world. The chain is
@@ -12,7 +11,7 @@ printed in the layout of the paper's Figure 1 and written as esec/1 JSON. Bad in
 with exit status 2 and one line on stderr; no output file is written then.
 
 ``--predict`` predicts the action from the chain with a template library (ESEC mode, SEC
-mode with ``--sec``): by default the committed one built by ``python -m sequences.study
+mode with ``--sec``): by default the committed one built by ``esec study
 --build-library``, ``libraries/block_world_esec.json`` / ``libraries/block_world_sec.json``;
 ``--library PATH`` names another pair (``<stem>_esec.json`` / ``<stem>_sec.json``, see
 sequences/study.py). The JSON gains ``"prediction": {"action", "column", "t", "P",
@@ -26,6 +25,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from esec_drake.cli.main import prog as command_prog
 from esec_drake.event_chain.esec_table import format_esec
 from esec_drake.output_files import write_json
 from esec_drake.perception.tracks_file import TracksError, load_tracks
@@ -38,7 +38,7 @@ class InputError(Exception):
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python -m sequences.encode", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog=command_prog("encode"), description=__doc__.split("\n\n")[0])
     p.add_argument("tracks", nargs="?", help="an esec-tracks/1 JSON file")
     p.add_argument("--scene", help="simulate a block-world scene instead (e.g. hide)")
     p.add_argument("--variant", type=int, default=0, help="scene variant (default 0)")

@@ -1,8 +1,8 @@
 """One robot performs one action in the robot cell, watched by the camera pipeline.
 
-    python -m sequences.robot_action --action NAME --robot left|right [--config 1|2]
-                                     [--perception camera|oracle] [--record OUT.html]
-                                     [--svg OUT.svg] [--json OUT.json]
+    esec robot-action --action NAME --robot left|right [--config 1|2]
+                      [--perception camera|oracle] [--record OUT.html]
+                      [--svg OUT.svg] [--json OUT.json]
 
 The whole Diagram runs (plant, camera, perception, relations, accumulator, predictor,
 both robots' DMP sources and controllers; diagrams/robot_cell.py). The robot plans its
@@ -20,6 +20,7 @@ import argparse
 import dataclasses
 import sys
 
+from esec_drake.cli.main import prog as command_prog
 from esec_drake.diagrams.robot_cell import SCENARIO, load_scenario, simulate_action
 from esec_drake.event_chain.esec_table import format_esec
 from esec_drake.output_files import write_json
@@ -29,7 +30,7 @@ EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python -m sequences.robot_action",
+    p = argparse.ArgumentParser(prog=command_prog("robot-action"),
                                 description=__doc__.split("\n\n")[0])
     p.add_argument("--action", required=True, help=f"one of {', '.join(ACTIONS)}")
     p.add_argument("--robot", required=True, help="left or right")

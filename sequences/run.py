@@ -1,7 +1,7 @@
 """Two robots play the paper's game: a five-action sequence, each predicting the other.
 
-    python -m sequences.run SCENARIO.yaml [--mode none|sec|esec] [--record DIR]
-                            [--json OUT.json] [--predict-among library|remaining]
+    esec run SCENARIO.yaml [--mode none|sec|esec] [--record DIR]
+             [--json OUT.json] [--predict-among library|remaining]
 
 SCENARIO is a sequence file (sequences/sequence1.yaml ... sequence3.yaml: Table 2's
 three sequences on the configurations of Figure 8). The whole game runs in one Diagram
@@ -26,6 +26,7 @@ import argparse
 import os
 import sys
 
+from esec_drake.cli.main import prog as command_prog
 from esec_drake.diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
 from esec_drake.output_files import write_json
 from esec_drake.resources import sequence_file
@@ -34,7 +35,7 @@ EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python -m sequences.run", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog=command_prog("run"), description=__doc__.split("\n\n")[0])
     p.add_argument("scenario", help="a sequence file, or a shipped one's name "
                    "(sequence1, sequence2, sequence3)")
     p.add_argument("--mode", default=None, help="none, sec or esec (default: the file's)")
