@@ -23,8 +23,9 @@ SEC mode compares Semantic Event Chains: every chain (templates and the observed
 first reduced to its T/N-changing columns with ``Esec.sec()`` and only the T/N sub-table
 is compared; column indices are then indices into that reduced chain.
 
-Chains are encoded once as small integer arrays (k, 10 rows, sub-tables) through a fixed
-vocabulary of cell strings; the templates of a library are padded into one
+Chains are encoded once as small integer arrays (k, 10 rows, sub-tables) with the
+vocabulary of cell strings of ``esec_drake.event_chain.similarity``, and compared with its
+functions (the measure exists there only); the templates of a library are padded into one
 (n_templates, k_max, 10, sub) array so that one new column costs a few numpy operations.
 """
 from __future__ import annotations
@@ -38,39 +39,24 @@ from pathlib import Path
 import numpy as np
 
 from esec_drake.event_chain.port_types import PAIRS, Esec, EsecColumn
+from esec_drake.event_chain.similarity import (
+    VOCABULARY,
+    column_diffs,
+    encode_columns,
+    pad,
+    sims_from_sums,
+    vocabulary,
+)
 from esec_drake.port_values import SharedWhenCopied
 
 MODES = ("esec", "sec")
 LIBRARY_FORMAT = "esec-library/1"
 
-# Cell strings of the three sub-tables (T/N; SSR; DSR) plus U/A/X; codes are the indices.
-VOCABULARY = ("U", "A", "X", "T", "N", "O", "Ab", "Be", "Ar", "To", "Bo", "ArT", "In", "Sa",
-              "Bw", "MT", "HT", "FMT", "GC", "MA", "S", "Q")
-UNSEEN = -1  # code of a chain cell string that no template contains (matches no template)
-_SQRT = np.sqrt(np.arange(4, dtype=float))  # diff = sqrt(D1 + D2 + D3), D-sum in 0..3
 # Comparisons with the thresholds allow this much rounding (class means of equal values).
 THRESHOLD_EPS = 1e-9
-_SUBS = {"esec": ("tn", "ssr", "dsr"), "sec": ("tn",)}
 
 
 # ----------------------------------------------------------------------------- encoding
-
-def vocabulary(chains=()) -> dict[str, int]:
-    """The fixed vocabulary, extended by new codes for any other cell string in ``chains``
-    (all three sub-tables), in order of first appearance."""
-    vocab = {s: i for i, s in enumerate(VOCABULARY)}
-    for esec in chains:
-        for c in esec.columns:
-            for cells in (c.tn, c.ssr, c.dsr):
-                for s in cells:
-                    if s not in vocab:
-                        vocab[s] = len(vocab)
-    return vocab
-
-
-def _dtype(vocab: dict) -> type:
-    return np.int8 if len(vocab) < 127 else np.int16
-
 
 def mode_chain(esec: Esec, mode: str) -> Esec:
     """The chain as the mode compares it: the SEC (T/N-changing columns) in SEC mode."""
@@ -78,48 +64,11 @@ def mode_chain(esec: Esec, mode: str) -> Esec:
     return esec.sec() if mode == "sec" else esec
 
 
-def encode_columns(columns, mode: str, vocab: dict[str, int] | None = None) -> np.ndarray:
-    """(k, 10, sub) integer codes of the given columns (sub = 3 in ESEC mode, T/N only in
-    SEC mode). Strings missing from ``vocab`` read ``UNSEEN``."""
-    vocab = vocabulary() if vocab is None else vocab
-    subs = _SUBS[mode]
-    out = np.empty((len(columns), len(PAIRS), len(subs)), dtype=_dtype(vocab))
-    for k, c in enumerate(columns):
-        for s, name in enumerate(subs):
-            out[k, :, s] = [vocab.get(x, UNSEEN) for x in getattr(c, name)]
-    return out
-
-
 def encode(esec: Esec, mode: str, vocab: dict[str, int] | None = None) -> np.ndarray:
     """(k, 10, sub) codes of the chain as the mode compares it (the SEC in SEC mode).
     Without ``vocab`` the fixed one is extended by the chain's own unknown strings."""
     chain = mode_chain(esec, mode)
     return encode_columns(chain.columns, mode, vocabulary([chain]) if vocab is None else vocab)
-
-
-def _pad(arrays: list[np.ndarray], length: int) -> np.ndarray:
-    """Stack (k_i, ...) arrays into (n, length, ...), repeating each one's last column."""
-    out = np.empty((len(arrays), length) + arrays[0].shape[1:], dtype=arrays[0].dtype)
-    for i, a in enumerate(arrays):
-        n = min(len(a), length)
-        out[i, :n] = a[:n]
-        out[i, n:] = a[n - 1]
-    return out
-
-
-def _column_diffs(padded: np.ndarray, codes: np.ndarray, first: int) -> np.ndarray:
-    """Sum over the 10 rows of diff = sqrt(D1 + D2 + D3) between chain columns
-    ``first .. first + len(codes) - 1`` and the same columns of every padded template
-    (a template's last column stands for all later ones): (n_templates, len(codes))."""
-    k_max = padded.shape[1]
-    idx = np.minimum(np.arange(first, first + len(codes)), k_max - 1)
-    d = (padded[:, idx] != codes[None]).sum(axis=3)  # (n_t, k, 10): D1 + D2 + D3
-    return _SQRT[d].sum(axis=2)
-
-
-def _sims_from_sums(sums: np.ndarray, k) -> np.ndarray:
-    """Sim = (1 - Dis) * 100 with Dis = (sum of diff over k columns x 10 rows) / (10 k)."""
-    return (1.0 - sums / (len(PAIRS) * np.asarray(k, dtype=float))) * 100.0
 
 
 def _class_means(sims: np.ndarray, bounds: tuple, skip: int | None = None) -> np.ndarray:
@@ -204,7 +153,7 @@ class TemplateLibrary:
         vocab = vocabulary(chains)
         codes = [encode_columns(e.columns, self.mode, vocab) for e in chains]
         lengths = np.array([len(c) for c in codes])
-        padded = _pad(codes, int(lengths.max()))
+        padded = pad(codes, int(lengths.max()))
         padded.setflags(write=False)
         counts = [len(self.templates[name]) for name in self.classes]
         return _Arrays(vocab, padded, lengths, tuple(np.concatenate([[0], np.cumsum(counts)])))
@@ -296,7 +245,7 @@ def class_similarities(library: TemplateLibrary, chain: Esec, k: int) -> dict[st
         raise ValueError(f"k: need 1 <= k <= {len(chain.columns)} (the chain's columns), got {k}")
     arr = library.arrays
     codes = encode_columns(chain.columns[:k], library.mode, arr.vocab)
-    sims = _sims_from_sums(_column_diffs(arr.padded, codes, 0).sum(axis=1), k)
+    sims = sims_from_sums(column_diffs(arr.padded, codes, 0).sum(axis=1), k)
     means = _class_means(sims, arr.bounds)
     return {c: float(m) for c, m in zip(library.classes, means)}
 
@@ -366,9 +315,9 @@ def advance(library: TemplateLibrary, state: PredictState, esec: Esec) -> Predic
             continue  # not a SEC column: T/N unchanged
         last_tn = col.tn
         codes = encode_columns((col,), library.mode, arr.vocab)
-        sums = sums + _column_diffs(arr.padded, codes, compared)[:, 0]
+        sums = sums + column_diffs(arr.padded, codes, compared)[:, 0]
         compared += 1
-        means = _class_means(_sims_from_sums(sums, compared), arr.bounds)
+        means = _class_means(sims_from_sums(sums, compared), arr.bounds)
         sims_log.append({c: float(m) for c, m in zip(library.classes, means)})
         best = _decide(means, library.high, library.low, library.gap)
         if best is not None:
@@ -412,7 +361,7 @@ def _loo_curves(library: TemplateLibrary, training: dict, chosen: dict):
         for i, esec in enumerate(training[name]):
             codes = encode_columns(mode_chain(esec, library.mode).columns, library.mode, arr.vocab)
             k = np.arange(1, len(codes) + 1)
-            sims = _sims_from_sums(np.cumsum(_column_diffs(arr.padded, codes, 0), axis=1), k)
+            sims = sims_from_sums(np.cumsum(column_diffs(arr.padded, codes, 0), axis=1), k)
             means = _class_means(sims, arr.bounds, skip=row_of.get((name, i)))  # (n_c, K)
             filled = np.where(np.isnan(means), -np.inf, means)
             best = np.argmax(filled, axis=0)
@@ -533,7 +482,7 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
 def _column_ids(codes: list[np.ndarray], k_max: int) -> np.ndarray:
     """(n, k_max) id per column (equal ids = equal columns over the used sub-tables),
     each chain padded by repeating its last column."""
-    padded = _pad(codes, k_max)
+    padded = pad(codes, k_max)
     flat = padded.reshape(len(codes) * k_max, -1)
     _, ids = np.unique(flat, axis=0, return_inverse=True)
     return ids.reshape(len(codes), k_max)

@@ -11,7 +11,7 @@ import math
 import pytest
 
 from esec_drake.event_chain.port_types import PAIRS, Esec, EsecColumn
-from esec_drake.event_chain.similarity import chain_array, similarity
+from esec_drake.event_chain.similarity import encode_columns, similarity
 
 ROW = {p: i for i, p in enumerate(PAIRS)}
 
@@ -84,8 +84,8 @@ def test_the_shorter_chain_repeats_its_last_column():
     # Padding repeats the last column, not zeros and not the first column.
     one = chain(A.columns[-1])
     assert similarity(one, A) == pytest.approx((1 - math.sqrt(3) / 20) * 100)
-    assert chain_array(A).shape == (2, 10, 3)
-    assert chain_array(A, sec=True).shape == (2, 10, 1)
+    assert encode_columns(A.columns, "esec").shape == (2, 10, 3)
+    assert encode_columns(A.columns, "sec").shape == (2, 10, 1)
 
 
 def test_columns_k_compares_only_the_first_k():
