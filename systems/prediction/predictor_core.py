@@ -64,13 +64,6 @@ def mode_chain(esec: Esec, mode: str) -> Esec:
     return esec.sec() if mode == "sec" else esec
 
 
-def encode(esec: Esec, mode: str, vocab: dict[str, int] | None = None) -> np.ndarray:
-    """(k, 10, sub) codes of the chain as the mode compares it (the SEC in SEC mode).
-    Without ``vocab`` the fixed one is extended by the chain's own unknown strings."""
-    chain = mode_chain(esec, mode)
-    return encode_columns(chain.columns, mode, vocabulary([chain]) if vocab is None else vocab)
-
-
 def _class_means(sims: np.ndarray, bounds: tuple, skip: int | None = None) -> np.ndarray:
     """Per-class mean over template rows ``bounds[c]:bounds[c + 1]`` of ``sims`` (n_t, ...);
     ``skip`` leaves one template row out (leave-one-out); an empty class is NaN."""
@@ -230,24 +223,6 @@ class TemplateLibrary:
             raise ValueError(f"{path}: field 'format': not JSON ({str(err).splitlines()[0]})") \
                 from None
         return TemplateLibrary.from_json(data, str(path))
-
-
-# ----------------------------------------------------------------------------- similarity
-
-def class_similarities(library: TemplateLibrary, chain: Esec, k: int) -> dict[str, float]:
-    """Per class, the mean over its templates of Sim(first k columns of the chain, first k
-    columns of the template), the paper's measure with its padding (a shorter template
-    repeats its last column). In SEC mode the chain is reduced with ``Esec.sec()`` first
-    and k counts SEC columns. Equals systems.similarity.similarity(..., columns=k)
-    averaged per class (on ``.sec()`` chains with ``sec=True`` in SEC mode)."""
-    chain = mode_chain(chain, library.mode)
-    if not 1 <= k <= len(chain.columns):
-        raise ValueError(f"k: need 1 <= k <= {len(chain.columns)} (the chain's columns), got {k}")
-    arr = library.arrays
-    codes = encode_columns(chain.columns[:k], library.mode, arr.vocab)
-    sims = sims_from_sums(column_diffs(arr.padded, codes, 0).sum(axis=1), k)
-    means = _class_means(sims, arr.bounds)
-    return {c: float(m) for c, m in zip(library.classes, means)}
 
 
 # ----------------------------------------------------------------------------- prediction

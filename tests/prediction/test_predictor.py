@@ -16,7 +16,7 @@ import pytest
 from pydrake.all import AbstractValue, DiagramBuilder, LeafSystem, Simulator
 
 from esec_drake.event_chain.port_types import PAIRS, Esec, EsecColumn
-from esec_drake.event_chain.similarity import similarity
+from esec_drake.event_chain.similarity import VOCABULARY, encode_columns, similarity, vocabulary
 from esec_drake.prediction import predictor_core as pc
 from esec_drake.prediction.library import save_library
 from esec_drake.prediction.predictor import Predictor
@@ -110,50 +110,55 @@ def reference_predict(lib: TemplateLibrary, esec: Esec):
 
 # ----------------------------------------------------------------------------- similarity
 
+def undecided(lib: TemplateLibrary) -> TemplateLibrary:
+    """The library with a ``high`` no class mean reaches: every column is compared and its
+    class means recorded in ``Prediction.similarities``."""
+    return dataclasses.replace(lib, high=1000.0, low=0.0)
+
+
 @pytest.mark.parametrize("mode", ["esec", "sec"])
-def test_class_similarities_equal_the_paper_measure_averaged(mode):
+def test_class_means_equal_the_paper_measure_averaged(mode):
     lib = library(mode)
     probes = [e for chains in TRAINING.values() for e in chains]
     probes.append(chain(*base("put")[:2], column(2, {**GRASP, "2,3": ("X", "X", "X")}),
                         column(3, {"3,G": ("Zz", "Yy", "Ww")})))  # strings no template has
     for esec in probes:
         n = len((esec.sec() if mode == "sec" else esec).columns)
+        got = pc.predict(undecided(lib), esec).similarities
+        assert len(got) == n
         for k in range(1, n + 1):
-            got = pc.class_similarities(lib, esec, k)
             want = reference_means(lib, esec, k)
-            assert list(got) == list(CLASSES)
+            assert list(got[k - 1]) == list(CLASSES)
             for name in CLASSES:
-                assert got[name] == pytest.approx(want[name], abs=1e-9)
+                assert got[k - 1][name] == pytest.approx(want[name], abs=1e-9)
 
 
 def test_padding_of_a_shorter_template_repeats_its_last_column():
     short = chain(column(0), column(1, GRASP))
-    lib = TemplateLibrary("esec", ("x",), {"x": (short,)}, 90.0, 10.0)
+    lib = TemplateLibrary("esec", ("x",), {"x": (short,)}, 1000.0, 10.0)
     long = chain(column(0), column(1, GRASP), column(2, GRASP), column(3))
-    assert pc.class_similarities(lib, long, 3)["x"] == pytest.approx(100.0)
+    sims = [s["x"] for s in pc.predict(lib, long).similarities]
+    assert sims[2] == pytest.approx(100.0)
     # column 3 differs from the repeated column 1 in one row, all three sub-rows
-    assert pc.class_similarities(lib, long, 4)["x"] == pytest.approx(
-        (1 - math.sqrt(3) / 40) * 100)
-    assert pc.class_similarities(lib, long, 4)["x"] == pytest.approx(
-        similarity(long, short, columns=4), abs=1e-9)
+    assert sims[3] == pytest.approx((1 - math.sqrt(3) / 40) * 100)
+    assert sims[3] == pytest.approx(similarity(long, short, columns=4), abs=1e-9)
 
 
-def test_k_must_be_within_the_chain():
-    lib = library()
-    with pytest.raises(ValueError, match="k"):
-        pc.class_similarities(lib, TRAINING["put"][0], 6)
-    with pytest.raises(ValueError, match="k"):
-        pc.class_similarities(lib, TRAINING["put"][0], 0)
+def encoded(esec: Esec, mode: str) -> np.ndarray:
+    """The chain's codes as a library encodes it (the SEC in SEC mode; the fixed
+    vocabulary extended by the chain's own strings)."""
+    esec = pc.mode_chain(esec, mode)
+    return encode_columns(esec.columns, mode, vocabulary([esec]))
 
 
 def test_encoding_is_small_integers():
-    codes = pc.encode(TRAINING["put"][0], "esec")
+    codes = encoded(TRAINING["put"][0], "esec")
     assert codes.shape == (5, 10, 3) and codes.dtype == np.int8
-    assert pc.encode(TRAINING["put"][0], "sec").shape == (4, 10, 1)  # columns 3, 4 share T/N
+    assert encoded(TRAINING["put"][0], "sec").shape == (4, 10, 1)  # columns 3, 4 share T/N
     odd = chain(column(0, {"H,1": ("T", "Weird", "S")}))
-    vocab = pc.vocabulary([odd])
-    assert vocab["Weird"] == len(pc.VOCABULARY)
-    assert pc.encode(odd, "esec")[0, ROW["H,1"], 1] == len(pc.VOCABULARY)
+    vocab = vocabulary([odd])
+    assert vocab["Weird"] == len(VOCABULARY)
+    assert encoded(odd, "esec")[0, ROW["H,1"], 1] == len(VOCABULARY)
 
 
 # ----------------------------------------------------------------------------- prediction
@@ -169,8 +174,7 @@ def test_predict_gives_the_right_class_at_the_expected_column(name, v):
     assert p.t == esec.columns[EXPECTED[name]].t and p.mode == "esec"
     assert len(p.similarities) == EXPECTED[name] + 1  # recorded up to the decision
     for k, sims in enumerate(p.similarities, start=1):
-        want = pc.class_similarities(lib, esec, k)
-        assert sims == pytest.approx(want, abs=1e-9)
+        assert sims == pytest.approx(reference_means(lib, esec, k), abs=1e-9)
 
 
 def test_a_wrong_first_decision_stands():
