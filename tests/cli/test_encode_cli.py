@@ -4,12 +4,10 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
-from esec_drake.block_world.actions import hide
 from esec_drake.cli.encode import main
-from esec_drake.perception.tracks_file import tracks_from_arrays, tracks_to_json
+from tests.tracks_helpers import hide_tracks_file
 
 GOOD_FRAME = {"t": 0.0, "boxes": {"hand": [0.1, 0.2, 0.5, 0.18, 0.28, 0.58],
                                   "table": [-0.5, -0.5, -0.02, 0.5, 0.5, 0.0],
@@ -24,19 +22,6 @@ def tracks_doc(frames=None, **top):
            "frames": frames if frames is not None else [GOOD_FRAME]}
     doc.update(top)
     return doc
-
-
-def hide_tracks_file(tmp_path, t0=100.0):
-    """The scripted hide as a tracks file whose clock starts at t0 (oracle-like boxes)."""
-    act = hide(0)
-    times = np.arange(int(act.duration * 30) + 1) / 30
-    boxes = np.stack([act.choreography.boxes(act.names, t) for t in times])
-    c, b = act.names.index("cover"), act.names.index("block")
-    covered = np.all((boxes[:, b, :3] >= boxes[:, c, :3] - 0.01) & (boxes[:, b, 3:] <= boxes[:, c, 3:] + 0.01), axis=1)
-    boxes[covered, b] = np.nan
-    path = tmp_path / "hide.json"
-    path.write_text(json.dumps(tracks_to_json(tracks_from_arrays(act.names, act.kinds, times + t0, boxes))))
-    return path
 
 
 def test_tracks_to_table_and_json(tmp_path, capsys):
