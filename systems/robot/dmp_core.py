@@ -20,12 +20,8 @@ are spaced evenly in time; each width h_i makes psi_i fall to one half halfway t
 next centre.
 
 ``fit`` learns the weights from one demonstration by locally weighted regression;
-``rollout`` integrates the systems; ``step`` advances one explicit state vector by dt, so
-that a Drake System can keep the DMP in its Context as discrete state:
-
-    state = [x, y_1 .. y_d, v_1 .. v_d]        (length 1 + 2 d; v = tau * dy/dt)
-
-``pack_state`` / ``unpack_state`` / ``initial_state`` build and read it. The phase is
+``rollout`` integrates the systems over the whole motion at once (the robot's action is
+planned, then timed, as one path: esec_drake.robot.dmp_trajectory_source). The phase is
 advanced exactly (x(t + dt) = x(t) exp(-alpha_x dt / tau)); y and v by classical RK4
 with the phase's exact values at the stages.
 """
@@ -84,7 +80,7 @@ class Dmp:
     ``weights`` (n_basis, d) of the forcing term; ``centres`` and ``widths`` (n_basis,) of
     the basis functions in phase; ``start`` (y0), ``goal`` (d,) and ``tau`` (seconds,
     including any ``rest`` of ``fit``) are the demonstration's, the defaults of
-    ``rollout`` and ``step``.
+    ``rollout``.
     """
 
     weights: np.ndarray
@@ -235,37 +231,7 @@ def fit(times, positions, n_basis: int = N_BASIS, stiffness: float = STIFFNESS,
                float(stiffness), damping, float(alpha_x))
 
 
-# ----------------------------------------------------------------------------- state
-
-def state_size(n_dims: int) -> int:
-    """Length of the state vector [x, y(d), v(d)]."""
-    return 1 + 2 * n_dims
-
-
-def pack_state(phase: float, positions, scaled_velocities) -> np.ndarray:
-    """The flat state [x, y(d), v(d)]; v = tau * dy/dt (the transformation system's v)."""
-    y = np.asarray(positions, dtype=float).ravel()
-    v = np.asarray(scaled_velocities, dtype=float).ravel()
-    if y.shape != v.shape:
-        raise ValueError(f"positions {y.shape} and scaled velocities {v.shape} differ")
-    return np.concatenate([[float(phase)], y, v])
-
-
-def unpack_state(state) -> tuple[float, np.ndarray, np.ndarray]:
-    """(x, y (d,), v (d,)) of a flat state vector; v = tau * dy/dt."""
-    state = np.asarray(state, dtype=float)
-    if state.ndim != 1 or len(state) % 2 != 1:
-        raise ValueError(f"state: expected a vector of length 1 + 2 d, got shape "
-                         f"{state.shape}")
-    d = (len(state) - 1) // 2
-    return float(state[0]), state[1:1 + d], state[1 + d:]
-
-
-def initial_state(dmp: Dmp, start=None) -> np.ndarray:
-    """The state at t = 0: phase 1, at ``start`` (default the demonstration's), at rest."""
-    start = dmp.start if start is None else _check_point(start, dmp.n_dims, "start")
-    return pack_state(1.0, start, np.zeros(dmp.n_dims))
-
+# ----------------------------------------------------------------------------- integration
 
 def _check_point(point, d: int, name: str) -> np.ndarray:
     point = np.asarray(point, dtype=float)
@@ -280,8 +246,6 @@ def _check_positive(value: float, name: str) -> float:
         raise ValueError(f"{name}: need a finite value > 0, got {value}")
     return value
 
-
-# ----------------------------------------------------------------------------- integration
 
 def _rk4(dmp: Dmp, y, v, a0, a_half, a1, h: float):
     """One classical RK4 step of (y, v) over h = dt / tau, the attractor given at the
@@ -304,25 +268,6 @@ def _rk4_map(dmp: Dmp, h: float) -> tuple[np.ndarray, np.ndarray]:
     y, v = _rk4(dmp, unit[0], unit[1], unit[2], unit[3], unit[4], h)
     m = np.stack([y, v])
     return m[:, :2], m[:, 2:]
-
-
-def step(dmp: Dmp, state, goal=None, start=None, tau=None, dt: float = 0.002) -> np.ndarray:
-    """The state [x, y, v] after dt seconds (a new vector). ``goal``, ``start`` (the y0
-    of the -K (g - y0) x term, not the current position) and ``tau`` default to the
-    demonstration's; they may change between steps (a moving goal)."""
-    goal = dmp.goal if goal is None else _check_point(goal, dmp.n_dims, "goal")
-    start = dmp.start if start is None else _check_point(start, dmp.n_dims, "start")
-    tau = dmp.tau if tau is None else _check_positive(tau, "tau")
-    dt = _check_positive(dt, "dt")
-    x0, y, v = unpack_state(state)
-    if len(y) != dmp.n_dims:
-        raise ValueError(f"state: expected length {state_size(dmp.n_dims)}, got "
-                         f"{len(y) * 2 + 1}")
-    decay = np.exp(-dmp.alpha_x * dt / tau)
-    x1 = x0 * decay
-    a0, a_half, a1 = attractor(dmp, np.array([x0, x0 * np.sqrt(decay), x1]), goal, start)
-    y, v = _rk4(dmp, y, v, a0, a_half, a1, dt / tau)
-    return pack_state(x1, y, v)
 
 
 @dataclass(frozen=True, eq=False)
@@ -352,9 +297,8 @@ def rollout(dmp: Dmp, start=None, goal=None, tau=None, dt: float = 0.002,
     g' - g by about K / (sqrt(K) - alpha_x)^2 x(t) |g' - g| (3.4 x(t) with the defaults):
     3.4 % of the change at tau, 0.35 % at 1.5 tau, 0.03 % at 2 tau.
 
-    The samples equal those of ``step`` applied repeatedly from ``initial_state`` up to
-    rounding (the same RK4 step, written as the linear map it is, with the attractor
-    evaluated for all steps at once).
+    Every step is one classical RK4 step of the transformation system, written as the
+    linear map it is, with the attractor evaluated for all steps at once.
     """
     start = dmp.start if start is None else _check_point(start, dmp.n_dims, "start")
     goal = dmp.goal if goal is None else _check_point(goal, dmp.n_dims, "goal")

@@ -11,15 +11,7 @@ import pytest
 
 from esec_drake.block_world.choreography import Submovement, SubmovementPath
 from esec_drake.robot import dmp_core
-from esec_drake.robot.dmp_core import (
-    Dmp,
-    fit,
-    initial_state,
-    pack_state,
-    rollout,
-    step,
-    unpack_state,
-)
+from esec_drake.robot.dmp_core import Dmp, fit, rollout
 
 RATE = 200.0  # Hz of the demonstrations
 
@@ -207,39 +199,48 @@ def test_bad_rollout_arguments_are_refused():
         rollout(dmp, goal=[0.0, 0.0])
     with pytest.raises(ValueError, match="tau: need a finite value > 0"):
         rollout(dmp, tau=0.0)
-    with pytest.raises(ValueError, match="state: expected length 7"):
-        step(dmp, pack_state(1.0, [0.0, 0.0], [0.0, 0.0]))
     with pytest.raises(ValueError, match="rest"):
         fit(*demonstration("arc"), rest=-1.0)
 
 
 # ----------------------------------------------------------------------------- (g)
 
-def test_step_repeatedly_equals_rollout():
+def rk4_by_hand(dmp: Dmp, start, goal, tau: float, dt: float, n_steps: int):
+    """The transformation system integrated step by step, as written in the module
+    docstring: classical RK4 of tau y' = v, tau v' = K (a(x) - y) - D v over s = t / tau,
+    the phase exact at every stage. (phase, y, dy/dt) per sample."""
+    h, decay = dt / tau, np.exp(-dmp.alpha_x * dt / tau)
+
+    def derivative(x, y, v):
+        a = dmp_core.attractor(dmp, x, goal, start)
+        return v, dmp.stiffness * (a - y) - dmp.damping * v
+
+    x, y, v = 1.0, np.asarray(start, dtype=float), np.zeros(dmp.n_dims)
+    samples = [(x, y, v / tau)]
+    for _ in range(n_steps):
+        x_half, x_end = x * np.sqrt(decay), x * decay
+        k1 = derivative(x, y, v)
+        k2 = derivative(x_half, y + 0.5 * h * k1[0], v + 0.5 * h * k1[1])
+        k3 = derivative(x_half, y + 0.5 * h * k2[0], v + 0.5 * h * k2[1])
+        k4 = derivative(x_end, y + h * k3[0], v + h * k3[1])
+        y = y + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        v = v + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        x = x_end
+        samples.append((x, y, v / tau))
+    return [np.array(a) for a in zip(*samples)]
+
+
+def test_rollout_equals_rk4_steps_by_hand():
+    """rollout writes the RK4 step as a linear map and evaluates the attractor for all
+    steps at once; it must give the plain step-by-step integration."""
     dmp = learned("arc")
     goal, start, tau = dmp.goal + [0.02, 0.0, -0.01], dmp.start + [0.0, 0.01, 0.0], 1.2
     run = rollout(dmp, start=start, goal=goal, tau=tau, dt=0.004)
     dt = run.times[1] - run.times[0]
-    state, states = initial_state(dmp, start), []
-    for _ in run.times:
-        states.append(state)
-        state = step(dmp, state, goal, start, tau, dt)
-    phase, positions, scaled = zip(*map(unpack_state, states))
+    phase, positions, velocities = rk4_by_hand(dmp, start, goal, tau, dt, len(run.times) - 1)
     np.testing.assert_allclose(phase, run.phase, rtol=1e-13)
     np.testing.assert_allclose(positions, run.positions, atol=1e-12)
-    np.testing.assert_allclose(np.array(scaled) / tau, run.velocities, atol=1e-12)
-
-
-def test_state_vector_round_trip():
-    state = pack_state(0.5, [1.0, 2.0, 3.0], [4.0, 5.0, 6.0])
-    np.testing.assert_array_equal(state, [0.5, 1, 2, 3, 4, 5, 6])
-    assert len(state) == dmp_core.state_size(3)
-    x, y, v = unpack_state(state)
-    assert x == 0.5
-    np.testing.assert_array_equal(y, [1, 2, 3])
-    np.testing.assert_array_equal(v, [4, 5, 6])
-    with pytest.raises(ValueError, match="length 1 \\+ 2 d"):
-        unpack_state(np.zeros(4))
+    np.testing.assert_allclose(velocities, run.velocities, atol=1e-12)
 
 
 def test_learned_and_rolled_out_arrays_are_read_only():
