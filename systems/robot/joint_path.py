@@ -21,18 +21,17 @@ and ends at rest and never exceeds its joint limits, so:
    fastest rest-to-rest timing. A longer requested duration slows the whole motion
    down uniformly (t -> k t: velocities / k, accelerations / k^2), so the limits still
    hold and the average speed is the one the caller chose (the paper scales durations in
-   proportion to path length, ``path_length``, for a constant average speed).
+   proportion to path length, for a constant average speed:
+   ``esec_drake.robot.action_plans.MotionParams``).
 
 Between toppra's grid points the constraints are not enforced; the limits are scaled by
 ``margin`` (0.98) before timing and the result is checked at the grid points and the
 midpoints between them, slowing it down further if needed, so that densely sampled
 velocities and accelerations stay within the true limits.
 
-``TimedJointPath.to_piecewise_polynomial`` gives the same trajectory, exactly, as a Drake
-``PiecewisePolynomial`` for a ``TrajectorySource``: on each grid interval q(t) is a cubic
-of a quadratic, one degree-6 polynomial. The spline passes through the IK samples; in
-between the hand leaves the Cartesian path by an amount that shrinks as h^4 with the
-sample spacing (negligible at 100-200 samples per action).
+The spline passes through the IK samples; in between the hand leaves the Cartesian path
+by an amount that shrinks as h^4 with the sample spacing (negligible at 100-200 samples
+per action).
 """
 from __future__ import annotations
 
@@ -47,9 +46,7 @@ import toppra.algorithm
 import toppra.constraint
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
-from pydrake.polynomial import Polynomial
 from pydrake.solvers import ChooseBestSolver, IpoptSolver, MakeSolver, SnoptSolver, SolverOptions
-from pydrake.trajectories import PiecewisePolynomial
 from scipy.interpolate import CubicSpline
 
 logging.getLogger("toppra").setLevel(logging.WARNING)   # it logs every solve at INFO
@@ -389,60 +386,6 @@ class TimedJointPath:
         Piecewise continuous: it jumps at the grid times (constant path acceleration)."""
         return self._evaluate(t, 2)
 
-    def to_piecewise_polynomial(self) -> PiecewisePolynomial:
-        """The same trajectory as a Drake PiecewisePolynomial (n x 1), for a
-        ``TrajectorySource``: exact, not a fit. On every grid interval the spline is one
-        cubic in s and s a quadratic in t, so q(t) is one polynomial of degree 6; the
-        breaks are the grid times (times ``scale``). Drake evaluates it clamped to
-        [0, duration] as well (but its derivatives there are the end segments')."""
-        n = self.num_joints
-        if self.spline is None:
-            if self.duration > 0:
-                return PiecewisePolynomial.FirstOrderHold(
-                    [0.0, self.duration], np.column_stack([self.q_rest, self.q_rest]))
-            return PiecewisePolynomial(self.q_rest.reshape(n, 1))
-        coefficients = _compose_segments(self.spline, self.s_grid, self.sd_grid, self.sdd)
-        coefficients /= (self.scale ** np.arange(7))[None, :, None]
-        polynomials = []
-        for segment in coefficients:                      # (7 powers, n joints)
-            matrix = np.empty((n, 1), dtype=object)
-            for j in range(n):
-                matrix[j, 0] = Polynomial(segment[:, j].reshape(-1, 1))
-            polynomials.append(matrix)
-        breaks = self.breaks * self.scale
-        breaks[-1] = self.duration
-        return PiecewisePolynomial(polynomials, breaks.tolist())
-
-
-def _compose_segments(spline: CubicSpline, s_grid, sd_grid, sdd) -> np.ndarray:
-    """Coefficients (segment, power 0..6, joint) of p(s(tau)) on every grid interval,
-    tau the time since the interval's start. Needs every interval inside one spline
-    piece (the grid contains the spline's knots)."""
-    knots = spline.x
-    piece = np.clip(np.searchsorted(knots, s_grid[:-1], side="right") - 1, 0, len(knots) - 2)
-    c = spline.c[:, piece, :]                 # (4, segments, n); c[m] multiplies ds^(3-m)
-    segments = len(piece)
-    sigma = np.zeros((segments, 7))           # s(tau) - knot, as a polynomial in tau
-    sigma[:, 0] = s_grid[:-1] - knots[piece]
-    sigma[:, 1] = sd_grid[:-1]
-    sigma[:, 2] = 0.5 * sdd
-    power = np.zeros((segments, 7))
-    power[:, 0] = 1.0
-    out = np.zeros((segments, 7, c.shape[2]))
-    for m in range(4):                        # power = sigma^m
-        out += power[:, :, None] * c[3 - m][:, None, :]
-        if m < 3:
-            power = _multiply_truncated(power, sigma)
-    return out
-
-
-def _multiply_truncated(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise product of polynomials (coefficients by increasing power), degree <= 6."""
-    out = np.zeros_like(a)
-    for i in range(a.shape[1]):
-        out[:, i:] += a[:, i:i + 1] * b[:, :a.shape[1] - i]
-    return out
-
 
 def _check_limits(name: str, limits, n: int) -> np.ndarray:
     limits = np.asarray(limits, dtype=float)
@@ -555,16 +498,3 @@ def _limit_ratio(timed: TimedJointPath, v_max, a_max) -> float:
     velocity = np.abs(timed.velocity(t)).max(axis=0) / v_max
     acceleration = np.abs(timed.acceleration(t)).max(axis=0) / a_max
     return float(max(1.0, velocity.max(), np.sqrt(acceleration.max())))
-
-
-# ---------------------------------------------------------------- path length
-
-def path_length(points) -> float:
-    """Arc length (m) of a polyline of hand positions: an N x 3 array, or a sequence of
-    RigidTransforms (their translations). 0 for a single point."""
-    if len(points) and isinstance(points[0], RigidTransform):
-        points = [X.translation() for X in points]
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[0] < 1 or p.shape[1] != 3 or not np.all(np.isfinite(p)):
-        raise ValueError(f"points must be N x 3 finite positions, got shape {p.shape}")
-    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())

@@ -6,14 +6,12 @@ import pathlib
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.primitives import TrajectorySource
 
 from esec_drake.resources import models_folder
 from esec_drake.robot.joint_path import (
     IkFailure,
     TimedJointPath,
     arm_limits,
-    path_length,
     solve_joint_path,
     time_joint_path,
 )
@@ -101,19 +99,6 @@ def test_shorter_duration_keeps_the_fastest(timed_paths):
     assert hurried.requested_duration == pytest.approx(0.5 * optimal.minimum_duration)
 
 
-def test_piecewise_polynomial_is_the_same_trajectory(timed_paths):
-    q, optimal = timed_paths[0]
-    for timed in (optimal, time_joint_path(q, V_MAX, A_MAX, duration=3 * optimal.duration)):
-        pp = timed.to_piecewise_polynomial()
-        assert pp.start_time() == 0.0 and pp.end_time() == pytest.approx(timed.duration)
-        t = dense(timed, 1001)
-        values = np.array([pp.value(ti).ravel() for ti in t])
-        velocities = np.array([pp.EvalDerivative(ti, 1).ravel() for ti in t])
-        np.testing.assert_allclose(values, timed.value(t), atol=1e-4)
-        np.testing.assert_allclose(velocities, timed.velocity(t), atol=1e-3)
-    TrajectorySource(pp, output_derivative_order=1)      # plays in a Diagram
-
-
 def test_straight_joint_move_is_the_trapezoid():
     """Joint 1 alone, 1 rad, rest to rest: accelerate, cruise at the (margin) velocity
     limit, decelerate: T = d / v + v / a."""
@@ -150,9 +135,6 @@ def test_degenerate_path_is_constant(q):
     assert timed.duration == 2.0 and timed.minimum_duration == 0.0
     np.testing.assert_array_equal(timed.value([0.0, 1.0, 5.0]), np.repeat(q[:1], 3, axis=0))
     np.testing.assert_array_equal(timed.velocity([0.0, 1.0]), 0.0)
-    pp = timed.to_piecewise_polynomial()
-    assert pp.end_time() == 2.0
-    np.testing.assert_allclose(pp.value(1.3).ravel(), q[0])
     assert time_joint_path(q, V_MAX, A_MAX).duration == 0.0
 
 
@@ -168,14 +150,6 @@ def test_degenerate_path_is_constant(q):
 def test_bad_input_raises_value_error(q, v, a):
     with pytest.raises(ValueError):
         time_joint_path(q, v, a)
-
-
-def test_path_length():
-    assert path_length([[0, 0, 0], [3, 4, 0], [3, 4, 1]]) == pytest.approx(6.0)
-    assert path_length([[1, 2, 3]]) == 0.0
-    assert path_length([RigidTransform([0, 0, 0]), RigidTransform([0, 0, 2])]) == 2.0
-    with pytest.raises(ValueError):
-        path_length([[0, 0], [1, 1]])
 
 
 # ---------------------------------------------------------------- inverse kinematics
@@ -232,10 +206,11 @@ def test_straight_descent_solves_continuously(cell):
         assert np.linalg.norm(X_solved.translation() - X.translation()) <= 1e-3
         angle = X.rotation().InvertAndCompose(X_solved.rotation()).ToAngleAxis().angle()
         assert angle <= 1e-2
-    # and timed within the arm's own limits
+    # and timed within the arm's own limits, at 0.1 m/s along the 0.45 m descent
+    length = np.linalg.norm(targets[-1].translation() - targets[0].translation())
     timed = time_joint_path(q_path, limits.velocity, limits.acceleration,
-                            duration=path_length(targets) / 0.1)
-    assert timed.stretched and timed.duration == pytest.approx(path_length(targets) / 0.1)
+                            duration=length / 0.1)
+    assert timed.stretched and timed.duration == pytest.approx(length / 0.1)
     t = dense(timed, 2001)
     assert np.all(np.abs(timed.velocity(t)) <= 1.01 * limits.velocity)
     assert np.all(np.abs(timed.acceleration(t)) <= 1.01 * limits.acceleration)
