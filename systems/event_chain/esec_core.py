@@ -206,15 +206,3 @@ def to_esec(state: ChainState, final: bool = False) -> Esec:
     if final and state.hand_first is not None:
         tot = state.hand_last - state.hand_first
     return Esec(roles, state.columns, tot)
-
-
-def encode_frames(frames, params: RelationParams) -> Esec:
-    """Run the accumulator over an iterable of RelationFrames (offline helper)."""
-    state = None
-    for frame in frames:
-        if state is None:
-            state = initial_state(frame.names, frame.kinds)
-        state = step(state, frame, params)
-    if state is None:
-        raise ValueError("no frames")
-    return to_esec(state, final=True)

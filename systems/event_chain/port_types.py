@@ -69,9 +69,6 @@ class Esec(SharedWhenCopied):
     tot: float | None = None
     pairs: tuple[str, ...] = field(default=PAIRS)
 
-    def tn_matrix(self) -> list[tuple[str, ...]]:
-        return [c.tn for c in self.columns]
-
     def sec(self) -> "Esec":
         """The SEC: only the columns where the T/N sub-table changes (the paper's older
         Semantic Event Chain); compare SECs on their T/N rows."""

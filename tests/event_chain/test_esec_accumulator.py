@@ -26,6 +26,16 @@ COUNT = 105  # 3.5 s
 TOUCH = range(30, 60)  # frames in which the hand rests on the cube (1 s)
 
 
+def encode_frames(frames, params: RelationParams = PARAMS) -> Esec:
+    """The chain of a sequence of relation frames, offline: esec_core.step once per frame
+    from the first frame's objects, then the final chain (what EsecAccumulator does)."""
+    frames = list(frames)
+    state = esec_core.initial_state(frames[0].names, frames[0].kinds)
+    for f in frames:
+        state = esec_core.step(state, f, params)
+    return esec_core.to_esec(state, final=True)
+
+
 def scenario_tracks():
     """Boxes (m): a 6 cm cube on the table; the hand, offset so that neither footprint
     lies within the other, descends to the cube's top, rests 1 s, rises again."""
@@ -105,7 +115,7 @@ END = (COUNT - 1) / FPS + 0.5 / FPS
 
 
 def test_the_offline_chain_of_the_scenario(frames):
-    esec = esec_core.encode_frames(frames, PARAMS)
+    esec = encode_frames(frames, PARAMS)
     assert esec.roles == {"H": "hand", "1": "cube", "2": None, "3": None, "G": "table"}
     assert [c.tn[0] for c in esec.columns][:2] == ["U", "T"]
     assert esec.columns[-1].tn[0] == "N"
@@ -126,7 +136,7 @@ def test_tracks_relations_accumulator_matches_encode_frames(tracks, frames, monk
     esec, _ = simulate(builder, accumulator, END)
     assert log == list(range(COUNT))  # every frame once, in order
     assert isinstance(esec, Esec)
-    assert esec == esec_core.encode_frames(frames, PARAMS)
+    assert esec == encode_frames(frames, PARAMS)
 
 
 def test_scripted_frames_match_encode_frames(frames, monkeypatch):
@@ -137,7 +147,7 @@ def test_scripted_frames_match_encode_frames(frames, monkeypatch):
     builder.Connect(source.get_output_port(), accumulator.get_input_port(0))
     esec, state = simulate(builder, accumulator, END)
     assert log == list(range(COUNT))
-    assert esec == esec_core.encode_frames(frames, PARAMS)
+    assert esec == encode_frames(frames, PARAMS)
     assert state.hand_last == pytest.approx((COUNT - 1) / FPS)
 
 
@@ -149,7 +159,7 @@ def test_updates_faster_than_the_frames_process_each_frame_once(frames, monkeypa
     builder.Connect(source.get_output_port(), accumulator.get_input_port(0))
     esec, _ = simulate(builder, accumulator, END)
     assert log == list(range(COUNT))  # three updates per frame, one step per frame
-    assert esec == esec_core.encode_frames(frames, PARAMS)
+    assert esec == encode_frames(frames, PARAMS)
 
 
 @pytest.mark.parametrize("last", [10, 44, 45, 70])
@@ -159,7 +169,7 @@ def test_the_output_is_the_chain_so_far(frames, last):
     accumulator = builder.AddSystem(EsecAccumulator(NAMES, KINDS, PARAMS, FPS))
     builder.Connect(source.get_output_port(), accumulator.get_input_port(0))
     esec, _ = simulate(builder, accumulator, (last + 0.5) / FPS)
-    assert esec == esec_core.encode_frames(frames[:last + 1], PARAMS)
+    assert esec == encode_frames(frames[:last + 1], PARAMS)
     assert esec.tot == pytest.approx(last / FPS)
     assert esec.roles["1"] == (None if last < 45 else "cube")  # confirmed at frame 45
 

@@ -52,8 +52,18 @@ def run(frames) -> esec_core.ChainState:
     return state
 
 
+def encode_frames(frames, params: RelationParams = PARAMS) -> Esec:
+    """The chain of a sequence of relation frames, offline: esec_core.step once per frame
+    from the first frame's objects, then the final chain (what EsecAccumulator does)."""
+    frames = list(frames)
+    state = esec_core.initial_state(frames[0].names, frames[0].kinds)
+    for f in frames:
+        state = esec_core.step(state, f, params)
+    return esec_core.to_esec(state, final=True)
+
+
 def encode(make, count) -> Esec:
-    return esec_core.encode_frames([make(k) for k in range(count)], PARAMS)
+    return encode_frames([make(k) for k in range(count)])
 
 
 def cell(column: EsecColumn, pair: str) -> tuple[str, str, str]:
@@ -351,7 +361,7 @@ def test_frames_without_the_hand_are_skipped():
         return frame(k, ON_TABLE | ({("hand", "cube")} if k >= 30 else set()))
 
     esec = encode(gappy, 180)
-    without = esec_core.encode_frames(
+    without = encode_frames(
         [gappy(k) for k in range(180) if not (60 <= k < 90 or k >= 150)], PARAMS)
     assert esec == without
     assert esec.roles["2"] is None
@@ -463,7 +473,7 @@ def test_a_role_is_back_dated_at_frame_rates_not_dividing_min_duration(fps):
     def make(k):
         return frame(k, ON_TABLE | ({("hand", "cube")} if k >= onset else set()), fps=fps)
 
-    esec = esec_core.encode_frames([make(k) for k in range(3 * onset)], PARAMS)
+    esec = encode_frames([make(k) for k in range(3 * onset)], PARAMS)
     assert esec.roles["1"] == "cube"
     assert [c.frame for c in esec.columns] == [0, onset]
     assert esec.columns[1].t == pytest.approx(onset / fps)
