@@ -45,7 +45,8 @@ class Sequencer(LeafSystem):
                  update_rate: float = 30.0):
         """
         Args:
-            steps: the SequenceSteps in order (sequencer_core.make_steps builds them).
+            steps: the SequenceSteps in order, step k by ``agents[k % 2]``
+                (esec_drake.diagrams.robot_game builds them from a sequence scenario).
             mode: "none" (the next step starts when the current one ends), "sec" or
                 "esec" (when the current one is predicted).
             agents: the two agents' names; step k must be by ``agents[k % 2]``.
@@ -72,20 +73,19 @@ class Sequencer(LeafSystem):
         self._state = self.DeclareAbstractState(
             AbstractValue.Make(sequencer_core.initial_state(n)))
         deps = {self.all_state_ticket()}
-        self._command_ports = {
-            a: self.DeclareAbstractOutputPort(
+        for a in self._agents:
+            self.DeclareAbstractOutputPort(
                 f"{a}_command", lambda: AbstractValue.Make(RobotCommand()),
                 lambda context, output, a=a: output.set_value(
                     sequencer_core.command(self._steps, self.sequencer_state(context), a)),
                 prerequisites_of_calc=deps)
-            for a in self._agents}
         empty = tuple((None, None) for _ in range(n))
-        self._windows_port = self.DeclareAbstractOutputPort(
+        self.DeclareAbstractOutputPort(
             "windows", lambda: AbstractValue.Make(empty),
             lambda context, output: output.set_value(
                 sequencer_core.windows(self.sequencer_state(context))),
             prerequisites_of_calc=deps)
-        self._report_port = self.DeclareAbstractOutputPort(
+        self.DeclareAbstractOutputPort(
             "report", lambda: AbstractValue.Make(
                 SequencerReport(self._steps, self._mode, sequencer_core.initial_state(n))),
             lambda context, output: output.set_value(self.report(context)),
@@ -106,21 +106,6 @@ class Sequencer(LeafSystem):
     @property
     def agents(self) -> tuple[str, str]:
         return self._agents
-
-    def status_input_port(self, agent: str):
-        return self._status_ports[agent]
-
-    def prediction_input_port(self, k: int):
-        return self._prediction_ports[k]
-
-    def command_output_port(self, agent: str):
-        return self._command_ports[agent]
-
-    def windows_output_port(self):
-        return self._windows_port
-
-    def report_output_port(self):
-        return self._report_port
 
     def sequencer_state(self, context) -> SequencerState:
         return context.get_abstract_state(self._state).get_value()

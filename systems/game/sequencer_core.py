@@ -164,24 +164,6 @@ def check_steps(steps, agents) -> tuple[SequenceStep, ...]:
     return steps
 
 
-def make_steps(actions: Sequence[str], agents=("left", "right"),
-               targets: Mapping[str, ActionTargets] | Sequence[ActionTargets] | None = None
-               ) -> tuple[SequenceStep, ...]:
-    """Steps for ``actions`` in order, step k by ``agents[k % 2]``; ``targets`` per action
-    name or per step (default: empty targets)."""
-    agents = check_agents(agents)
-    out = []
-    for k, action in enumerate(actions):
-        if targets is None:
-            tg = ActionTargets()
-        elif isinstance(targets, Mapping):
-            tg = targets.get(action, ActionTargets())
-        else:
-            tg = targets[k]
-        out.append(SequenceStep(action, agents[k % 2], tg))
-    return check_steps(out, agents)
-
-
 def serial_of(k: int) -> int:
     """The serial of step k's command (new for every step, so new for its agent)."""
     return k + 1

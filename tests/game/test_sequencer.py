@@ -30,7 +30,17 @@ from esec_drake.robot.commands import (
 ACTIONS = ("take_down", "hide", "shake", "push", "put_on_top")
 AGENTS = ("left", "right")
 RATE, T0, EPS = 10.0, 0.5, 1e-9
-STEPS = sc.make_steps(ACTIONS, AGENTS, {"hide": ActionTargets("box_a", onto="block_1")})
+
+
+def steps_of(actions, agents=AGENTS, targets=None) -> tuple[SequenceStep, ...]:
+    """The steps of ``actions`` as the game builds them (esec_drake.diagrams.robot_game):
+    step k by ``agents[k % 2]``, with the action's targets (default none)."""
+    targets = targets or {}
+    return tuple(SequenceStep(action, agents[k % 2], targets.get(action, ActionTargets()))
+                 for k, action in enumerate(actions))
+
+
+STEPS = steps_of(ACTIONS, AGENTS, {"hide": ActionTargets("box_a", onto="block_1")})
 
 
 class FakeRobot(LeafSystem):
@@ -88,15 +98,15 @@ def run_game(mode, durations, triggers=None, labels=None, fail=None, until=None,
     seq = builder.AddSystem(Sequencer(steps, mode, AGENTS, start_time=T0, update_rate=RATE))
     for agent in AGENTS:
         robot = builder.AddSystem(FakeRobot(durations, fail))
-        builder.Connect(seq.command_output_port(agent), robot.get_input_port(0))
-        builder.Connect(seq.windows_output_port(), robot.get_input_port(1))
-        builder.Connect(robot.get_output_port(0), seq.status_input_port(agent))
+        builder.Connect(seq.GetOutputPort(f"{agent}_command"), robot.get_input_port(0))
+        builder.Connect(seq.GetOutputPort("windows"), robot.get_input_port(1))
+        builder.Connect(robot.get_output_port(0), seq.GetInputPort(f"{agent}_status"))
     if mode != "none":  # in mode "none" the prediction ports stay unconnected
         for k, step in enumerate(steps):
             label = (labels or {}).get(k, step.action)
             p = builder.AddSystem(FakePredictor(k, triggers[k], label))
-            builder.Connect(seq.windows_output_port(), p.get_input_port(0))
-            builder.Connect(p.get_output_port(0), seq.prediction_input_port(k))
+            builder.Connect(seq.GetOutputPort("windows"), p.get_input_port(0))
+            builder.Connect(p.get_output_port(0), seq.GetInputPort(f"prediction_{k}"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     simulator.AdvanceTo(until if until is not None else T0 + sum(durations) + 1.0)
@@ -163,7 +173,7 @@ def test_observer_waits_for_its_own_previous_action_as_chain_timing_schedules():
     assert s.completion_time - T0 == pytest.approx(completion_time(d, trig))
     # predicted at 1.3 and 2.4 (after the start), acted on only when free
     np.testing.assert_allclose(np.array(s.predicted_at) - T0, [0.5, 1.3, 2.4, 4.5, 5.1])
-    report = seq.report_output_port().Eval(context).to_json()
+    report = seq.GetOutputPort("report").Eval(context).to_json()
     assert report["completion_time"] == pytest.approx(T0 + 6.5)
     assert [a["start"] for a in report["actions"]] == pytest.approx(T0 + starts_rule)
 
@@ -190,9 +200,9 @@ def test_recognition_error_is_recorded_and_the_sequence_goes_on():
     assert s.recognition_errors[0].t == pytest.approx(T0 + 0.6 + 0.9)
     # the next actions are the sequence's, on the same timeline as without the errors
     np.testing.assert_allclose(np.array(s.start) - T0, [0, 0.6, 1.5, 2.2, 2.8], atol=1e-9)
-    assert seq.command_output_port("left").Eval(context).action == "put_on_top"
-    assert seq.command_output_port("right").Eval(context).action == "push"
-    errors = seq.report_output_port().Eval(context).to_json()["recognition_errors"]
+    assert seq.GetOutputPort("left_command").Eval(context).action == "put_on_top"
+    assert seq.GetOutputPort("right_command").Eval(context).action == "push"
+    errors = seq.GetOutputPort("report").Eval(context).to_json()["recognition_errors"]
     assert errors[0] == {"step": 1, "action": "hide", "predicted": "push",
                          "t": pytest.approx(T0 + 1.5)}
 
@@ -205,9 +215,9 @@ def test_failure_stops_the_sequence_with_the_report():
     assert s.start[3] is None and s.start[4] is None and s.serials == (1, 2, 3, 0, 0)
     assert not s.finished and s.completion_time is None
     # no further commands: each agent keeps its last one
-    assert seq.command_output_port("left").Eval(context).serial == 3
-    assert seq.command_output_port("right").Eval(context).serial == 2
-    j = seq.report_output_port().Eval(context).to_json()
+    assert seq.GetOutputPort("left_command").Eval(context).serial == 3
+    assert seq.GetOutputPort("right_command").Eval(context).serial == 2
+    j = seq.GetOutputPort("report").Eval(context).to_json()
     assert j["failure"] == {"step": 2, "action": "shake", "reason": "shake: IK failed",
                             "t": pytest.approx(T0 + 1.8)}
     assert j["finished"] is False and j["completion_time"] is None
@@ -220,18 +230,18 @@ def fixed_sequencer(mode="none", steps=STEPS):
     seq = Sequencer(steps, mode, AGENTS, start_time=T0, update_rate=RATE)
     context = seq.CreateDefaultContext()
     for agent in AGENTS:
-        seq.status_input_port(agent).FixValue(context, RobotStatus())
+        seq.GetInputPort(f"{agent}_status").FixValue(context, RobotStatus())
     for k in range(len(steps)):
-        seq.prediction_input_port(k).FixValue(context, Prediction())
+        seq.GetInputPort(f"prediction_{k}").FixValue(context, Prediction())
     return seq, context, Simulator(seq, context)
 
 
 def test_stale_statuses_are_ignored():
     seq, context, sim = fixed_sequencer("none")
-    left, right = seq.status_input_port("left"), seq.status_input_port("right")
-    assert seq.command_output_port("left").Eval(context) == RobotCommand()  # serial 0
+    left, right = seq.GetInputPort("left_status"), seq.GetInputPort("right_status")
+    assert seq.GetOutputPort("left_command").Eval(context) == RobotCommand()  # serial 0
     sim.AdvanceTo(T0 + 0.05)  # between updates (an update at the end time is pending)
-    cmd = seq.command_output_port("left").Eval(context)
+    cmd = seq.GetOutputPort("left_command").Eval(context)
     assert (cmd.serial, cmd.action) == (1, "take_down")
     # "done" of no command and "failed" of a command never given: not step 0's
     left.FixValue(context, RobotStatus(0, DONE))
@@ -248,7 +258,7 @@ def test_stale_statuses_are_ignored():
     sim.AdvanceTo(T0 + 1.55)
     s = seq.sequencer_state(context)
     assert s.start[2] == pytest.approx(T0 + 1.3)
-    cmd = seq.command_output_port("left").Eval(context)
+    cmd = seq.GetOutputPort("left_command").Eval(context)
     assert (cmd.serial, cmd.action, cmd.targets) == (3, "shake", ActionTargets())
     # the left status still reports step 0's serial 1 "done": stale for step 2
     sim.AdvanceTo(T0 + 2.05)
@@ -257,7 +267,7 @@ def test_stale_statuses_are_ignored():
     left.FixValue(context, RobotStatus(3, DONE))
     sim.AdvanceTo(T0 + 2.15)
     assert seq.sequencer_state(context).end[2] == pytest.approx(T0 + 2.1)
-    windows = seq.windows_output_port().Eval(context)
+    windows = seq.GetOutputPort("windows").Eval(context)
     np.testing.assert_allclose(np.array(windows[:3], float),
                                T0 + np.array([[0, 1.1], [1.1, 1.3], [1.3, 2.1]]))
     assert windows[3][1] is None and windows[4] == (None, None)
@@ -268,7 +278,7 @@ def test_predictions_of_steps_not_started_do_not_count():
     first update after it started, never before."""
     seq, context, sim = fixed_sequencer("esec")
     for k, step in enumerate(STEPS):
-        seq.prediction_input_port(k).FixValue(context, Prediction(action=step.action))
+        seq.GetInputPort(f"prediction_{k}").FixValue(context, Prediction(action=step.action))
     sim.AdvanceTo(T0 + 0.15)
     s = seq.sequencer_state(context)
     assert s.start[:2] == pytest.approx((T0, T0 + 0.1)) and s.start[2] is None
@@ -282,8 +292,8 @@ def test_ports_and_names():
     assert inputs == ["left_status", "right_status"] + [f"prediction_{k}" for k in range(5)]
     assert outputs == ["left_command", "right_command", "windows", "report"]
     context = seq.CreateDefaultContext()
-    assert seq.windows_output_port().Eval(context) == ((None, None),) * 5
-    j = seq.report_output_port().Eval(context).to_json()
+    assert seq.GetOutputPort("windows").Eval(context) == ((None, None),) * 5
+    j = seq.GetOutputPort("report").Eval(context).to_json()
     assert set(j) == {"mode", "actions", "recognition_errors", "failure",
                       "completion_time", "finished"}
     assert j["actions"][1] == {"name": "hide", "agent": "right", "start": None, "end": None,
@@ -310,7 +320,7 @@ def test_bad_arguments_raise_value_error(kwargs, match):
 # --- the core alone ------------------------------------------------------------------
 
 def test_core_advance_by_hand():
-    steps = sc.make_steps(("push", "hide", "shake"))
+    steps = steps_of(("push", "hide", "shake"))
     n = sc.initial_state(3)
     idle = {"left": RobotStatus(), "right": RobotStatus()}
     none = [Prediction()] * 3
@@ -341,7 +351,7 @@ def test_core_advance_by_hand():
 def test_core_prediction_with_the_end_counts_after_it_does_not():
     """chain_timing clips a trigger to the duration: a prediction seen at the update that
     sees the end still counts (trigger = duration); one seen later is no prediction."""
-    steps = sc.make_steps(("push", "hide", "shake"))
+    steps = steps_of(("push", "hide", "shake"))
     s = sc.advance(steps, "sec", sc.initial_state(3), 0.5, 0.5, {}, [])
     done = {"left": RobotStatus(1, DONE)}
     with_end = sc.advance(steps, "sec", s, 1.0, 0.5, done, [Prediction("push")])
@@ -357,7 +367,7 @@ def test_core_prediction_with_the_end_counts_after_it_does_not():
 def test_core_mode_none_ignores_predictions_and_completion_is_the_last_to_end():
     """In mode "none" the prediction source is never asked; a long step 1 outlasting the
     last step 2 makes the completion step 1's end (chain_timing.completion_time)."""
-    steps = sc.make_steps(("push", "hide", "shake"))
+    steps = steps_of(("push", "hide", "shake"))
 
     def no_predictions(k):
         raise AssertionError("asked for a prediction in mode none")
@@ -387,10 +397,11 @@ def test_core_mode_none_ignores_predictions_and_completion_is_the_last_to_end():
     assert s.finished and s.completion_time == 3.0
 
 
-def test_core_make_steps_and_checks():
-    steps = sc.make_steps(ACTIONS, ("a", "b"), [ActionTargets(str(k)) for k in range(5)])
-    assert [s.agent for s in steps] == ["a", "b", "a", "b", "a"]
-    assert steps[3] == SequenceStep("push", "b", ActionTargets("3"))
+def test_core_checks():
+    steps = steps_of(ACTIONS, ("a", "b"))
+    assert sc.check_steps(list(steps), ("a", "b")) == steps
+    with pytest.raises(ValueError, match="alternate"):
+        sc.check_steps(steps_of(ACTIONS, ("b", "a")), ("a", "b"))
     assert sc.serial_of(0) == 1
     with pytest.raises(ValueError, match="mode"):
         sc.check_mode("none ")
