@@ -147,12 +147,6 @@ class GeometryOracle(LeafSystem):
             "observations", lambda: AbstractValue.Make(self._EmptyObservations()),
             self._CalcObservations)
 
-    def get_query_object_input_port(self):
-        return self._query_port
-
-    def get_observations_output_port(self):
-        return self.GetOutputPort("observations")
-
     def _EmptyObservations(self) -> ObjectObservations:
         n = len(self._names)
         return ObjectObservations(

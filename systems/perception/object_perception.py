@@ -89,15 +89,6 @@ class ObjectPerception(LeafSystem):
             "observations", lambda: AbstractValue.Make(self._EmptyObservations()),
             self._CalcObservations)
 
-    def get_depth_image_input_port(self):
-        return self._depth_port
-
-    def get_label_image_input_port(self):
-        return self._label_port
-
-    def get_observations_output_port(self):
-        return self.GetOutputPort("observations")
-
     def _EmptyObservations(self) -> ObjectObservations:
         n = len(self._names)
         return ObjectObservations(

@@ -29,13 +29,6 @@ class TrackSource(LeafSystem):
             "observations", lambda: AbstractValue.Make(prototype), self._CalcObservations,
             prerequisites_of_calc={self.time_ticket()})
 
-    def tracks(self) -> Tracks:
-        return self._tracks
-
-    def end_time(self) -> float:
-        """Time of the last frame, seconds: advance a Simulator this far to replay all."""
-        return float(self._tracks.times[-1])
-
     def _CalcObservations(self, context, output):
         frame = self._tracks.frame_at(context.get_time())
         output.set_value(self._tracks.observations(frame))

@@ -95,9 +95,9 @@ class Scene:
             {"table": "table", "tall": "tall", "cover": "cover", "block": "block::block"},
             camera=camera, enclosure_tolerance=enclosure_tolerance))
         builder.Connect(scene_graph.get_query_output_port(),
-                        self.oracle.get_query_object_input_port())
+                        self.oracle.GetInputPort("query_object"))
         builder.ExportInput(to_pose.get_input_port(), "q")
-        builder.ExportOutput(self.oracle.get_observations_output_port(), "observations")
+        builder.ExportOutput(self.oracle.GetOutputPort("observations"), "observations")
         self.diagram = builder.Build()
         self.plant_context = self.plant.CreateDefaultContext()
         self.context = self.diagram.CreateDefaultContext()

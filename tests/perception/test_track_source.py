@@ -64,11 +64,6 @@ def test_ports_and_no_state():
     assert context.num_abstract_states() == 0
 
 
-def test_end_time_is_last_frame_time():
-    times = [0.5, 0.75, 1.25]
-    assert TrackSource(make_tracks(times)).end_time() == 1.25
-
-
 @pytest.mark.parametrize("t, frame", [
     (0.0, 0), (0.04, 1), (0.05, 1), (0.1 - 1e-12, 3), (0.1 - 1e-6, 2), (0.25, 7),
     (0.3, 9), (5.0, 9)])
@@ -113,7 +108,7 @@ def test_downstream_system_sees_the_replay():
     builder.Connect(source.get_output_port(), recorder.get_input_port())
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    simulator.AdvanceTo(source.end_time())
+    simulator.AdvanceTo(tracks.times[-1])
     assert [frame for _, frame in recorder.log] == [0, 2, 5, 7]  # t = 0, .25, .5, .75
 
 
