@@ -3,9 +3,10 @@ form (oracle front-end, one or two actions, two variants), the summary arithmeti
 synthetic trials (a wrong prediction stays in every denominator) and the prediction key
 of `encode --predict`."""
 import dataclasses
+import functools
 import json
+import math
 import os
-import sys
 
 import pytest
 
@@ -14,10 +15,18 @@ from esec_drake.cli import study
 from esec_drake.cli.encode import main as encode_main
 from esec_drake.cli.study import main
 from esec_drake.event_chain.port_types import Esec, EsecColumn
-from esec_drake.prediction.predictor_core import Prediction, TemplateLibrary, calibrate
-
-sys.path.insert(0, os.path.dirname(__file__))
-from test_encode_cli import hide_tracks_file  # noqa: E402
+from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths, save_library
+from esec_drake.prediction.predictor_core import (
+    Prediction,
+    TemplateLibrary,
+    calibrate,
+    predictive_power,
+)
+from esec_drake.study import chain_cache, variants
+from esec_drake.study.metrics import summarise, trial_record
+from esec_drake.study.reports import format_table
+from tests.tracks_helpers import hide_tracks_file
 
 TRIAL_KEYS = {"action", "variant", "mode", "predicted", "correct", "prediction_column",
               "oracle_column", "t_pred", "tot", "P"}
@@ -75,13 +84,111 @@ def test_reduced_study_build_cache_plots(tmp_path, capsys):
     assert (cache / "hide-0.json").stat().st_mtime_ns == mtime
     assert json.loads((out / "results.json").read_text())["trials"] == data["trials"]
 
-    # a chain made by other code (another fingerprint) is simulated again
+    # a chain made from other inputs (another key) is simulated again
     doc = json.loads((cache / "hide-0.json").read_text())
-    assert doc["source_fingerprint"] == study.chain_fingerprint()
-    (cache / "hide-0.json").write_text(json.dumps({**doc, "source_fingerprint": "old"}))
+    assert doc["cache_key"] == chain_cache.chain_key(
+        chain_cache.chain_scenario("hide", 0, "oracle"))
+    other = {**doc["cache_key"], "chain_format": chain_cache.CHAIN_FORMAT_VERSION - 1}
+    (cache / "hide-0.json").write_text(json.dumps({**doc, "cache_key": other}))
     assert main(args) == 0
-    assert "1 to simulate (re-simulating 1 made by other code)" in capsys.readouterr().err
-    assert json.loads((cache / "hide-0.json").read_text())["source_fingerprint"] != "old"
+    assert "1 to simulate (re-simulating 1 made from other inputs)" in capsys.readouterr().err
+    assert json.loads((cache / "hide-0.json").read_text())["cache_key"] == doc["cache_key"]
+
+
+def tiny(tmp_path, *extra):
+    """A tiny oracle study's options: the hide, one variant, one training variant."""
+    return ["--actions", "hide", "--variants", "1", "--train", "1", "--jobs", "1",
+            "--library", str(tmp_path / "lib" / "bw.json"), "--out", str(tmp_path / "out"),
+            *extra]
+
+
+def test_the_key_is_the_scenario_as_simulated_not_the_source(tmp_path, capsys):
+    """The key holds the inputs of a chain (no hash of source files): re-running, after any
+    edit of a comment, re-simulates nothing; the library records its chains' key."""
+    assert main(tiny(tmp_path, "--build-library")) == 0
+    assert "1 to simulate" in capsys.readouterr().err
+    key = json.loads((tmp_path / "out/chains/oracle-s0-d0/hide-0.json").read_text())["cache_key"]
+    assert set(key) == {"chain_format", "drake", "scenario"}
+    assert key["chain_format"] == chain_cache.CHAIN_FORMAT_VERSION and key["drake"]
+    scenario = key["scenario"]
+    assert (scenario["action"], scenario["variant"], scenario["perception"]) == ("hide", 0, "oracle")
+    assert scenario["noise"] == {"sigma_m": 0.0, "dropout": 0.0,
+                                 "seed": variants.noise_seed("hide", 0)}
+    assert scenario["relations"]["touch_tolerance"] == RelationParams().touch_tolerance
+    assert scenario["camera"]["name"] == "front"
+    meta = TemplateLibrary.load(tmp_path / "lib" / "bw_esec.json").meta
+    assert meta["chain_key"] == chain_cache.library_key(key)
+    assert "action" not in meta["chain_key"]["scenario"]
+    assert meta["built_by"] == "esec study --build-library"
+
+    assert main(tiny(tmp_path)) == 0
+    err = capsys.readouterr().err
+    assert "1 cached" in err and "0 to simulate" in err and "warning" not in err
+
+
+def test_other_relation_params_re_simulate_and_warn_once(tmp_path, monkeypatch, capsys):
+    """A RelationParams field is part of the key: its chains are simulated again, and the
+    library built with the old parameters is reported, once."""
+    assert main(tiny(tmp_path, "--build-library")) == 0
+    capsys.readouterr()
+    touch = RelationParams().touch_tolerance + 0.002
+    monkeypatch.setattr(study, "ChainSource", functools.partial(
+        chain_cache.ChainSource, relations=RelationParams(touch_tolerance=touch)))
+    assert main(tiny(tmp_path)) == 0
+    err = capsys.readouterr().err
+    assert "1 to simulate (re-simulating 1 made from other inputs)" in err
+    warnings = [line for line in err.splitlines() if line.startswith("warning:")]
+    assert len(warnings) == 1
+    assert "scenario.relations.touch_tolerance" in warnings[0] and "bw_esec.json" in warnings[0]
+    doc = json.loads((tmp_path / "out/chains/oracle-s0-d0/hide-0.json").read_text())
+    assert doc["cache_key"]["scenario"]["relations"]["touch_tolerance"] == touch
+
+
+def test_corrupt_and_implausible_cache_files_are_simulated_again(tmp_path, capsys):
+    assert main(tiny(tmp_path, "--variants", "2", "--build-library")) == 0
+    capsys.readouterr()
+    cache = tmp_path / "out" / "chains" / "oracle-s0-d0"
+    good = json.loads((cache / "hide-1.json").read_text())
+    (cache / "hide-0.json").write_text('{"format": "esec/1", "col')           # not JSON
+    (cache / "hide-1.json").write_text(json.dumps({**good, "tot": -1.0}))     # implausible
+    assert main(tiny(tmp_path, "--variants", "2")) == 0
+    assert "2 to simulate (re-simulating 2 unreadable)" in capsys.readouterr().err
+    assert json.loads((cache / "hide-1.json").read_text()) == good
+    assert chain_cache.plausible_chain(json.loads((cache / "hide-0.json").read_text())).columns
+
+
+def test_plausible_chain_refuses_what_a_simulation_cannot_make(tmp_path):
+    doc = chain(t0=1.0, k=3, tot=4.0).to_json()
+    assert len(chain_cache.plausible_chain(doc).columns) == 3
+    later = dict(doc["columns"][1], t=0.5)
+    short = dict(doc["columns"][0], tn=["T"] * 9)
+    for bad in [{**doc, "format": "esec/0"}, {**doc, "columns": []},
+                {k: v for k, v in doc.items() if k != "columns"},
+                {**doc, "tot": -0.1}, {**doc, "tot": math.nan}, {**doc, "tot": None},
+                {**doc, "columns": [doc["columns"][0], later, doc["columns"][2]]},
+                {**doc, "columns": [short, *doc["columns"][1:]]}, [doc]]:
+        with pytest.raises(ValueError):
+            chain_cache.plausible_chain(bad)
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps({**doc, "cache_key": {"k": 1}}))
+    assert chain_cache.chain_status(str(path), {"k": 1})[1] == chain_cache.CACHED
+    assert chain_cache.chain_status(str(path), {"k": 2}) == (None, chain_cache.OTHER_INPUTS)
+    assert chain_cache.chain_status(str(tmp_path / "none.json"), {}) == (None, chain_cache.MISSING)
+    path.write_bytes(b"\xff\xfe")
+    assert chain_cache.chain_status(str(path), {"k": 1}) == (None, chain_cache.UNREADABLE)
+
+
+def test_library_key_drops_what_differs_per_chain():
+    key = chain_cache.chain_key(chain_cache.chain_scenario("hide", 3, "camera", 2.0, 0.05))
+    lib = chain_cache.library_key(key)
+    assert "action" not in lib["scenario"] and "variant" not in lib["scenario"]
+    assert lib["scenario"]["noise"] == {"sigma_m": 0.002, "dropout": 0.05}
+    assert key["scenario"]["noise"]["seed"] == variants.noise_seed("hide", 3)    # untouched
+    assert chain_cache.key_differences(lib, lib) == []
+    other = chain_cache.library_key(chain_cache.chain_key(
+        chain_cache.chain_scenario("push", 7, "camera", 2.0, 0.05)))
+    assert chain_cache.key_differences(lib, other) == []
+    assert chain_cache.key_differences({"a": {"b": 1}}, {"a": {"b": 2}}) == ["a.b: 1 -> 2"]
 
 
 def test_the_issue_command_line_one_folder(tmp_path):
@@ -123,7 +230,7 @@ def T(action, predicted, mode="esec", column=None, oracle=2, t_pred=None, tot=10
     return {"action": action, "variant": 0, "mode": mode, "predicted": predicted,
             "correct": correct, "prediction_column": column, "oracle_column": oracle,
             "t_pred": t_pred, "tot": tot,
-            "P": study.predictive_power(t_pred, tot) if correct else None}
+            "P": predictive_power(t_pred, tot) if correct else None}
 
 
 def test_summary_keeps_wrong_and_unknown_in_the_denominator():
@@ -132,7 +239,7 @@ def test_summary_keeps_wrong_and_unknown_in_the_denominator():
               T("hide", "push", column=1, t_pred=1.0),        # wrong: an error, no P
               T("hide", "unknown"),                           # never predicted: later
               T("hide", "hide", mode="sec", column=3, t_pred=8.0)]
-    s = study.summarise(trials)
+    s = summarise(trials)
     e = s["per_action"]["hide"]["esec"]
     assert (e["trials"], e["correct"], e["wrong"], e["unknown"]) == (4, 2, 1, 1)
     assert e["accuracy"] == 0.5
@@ -146,12 +253,12 @@ def test_summary_keeps_wrong_and_unknown_in_the_denominator():
     assert s["checks"]["esec_median_P_ge_sec"] == {"hide": True}
     conf = s["confusion"]["esec"]
     assert conf["predicted"] == ["hide", "push", "unknown"] and conf["counts"] == [[2, 1, 1]]
-    table = study.format_table(s)
+    table = format_table(s)
     assert "hide" in table and " 50.0%" in table
 
 
 def test_all_wrong_is_zero_accuracy_not_dropped():
-    s = study.summarise([T("push", "hide", column=1, t_pred=1.0) for _ in range(3)])
+    s = summarise([T("push", "hide", column=1, t_pred=1.0) for _ in range(3)])
     e = s["overall"]["esec"]
     assert e["accuracy"] == 0.0 and e["trials"] == 3 and e["median_P"] is None
     assert s["checks"]["esec_median_P_ge_sec"] == {"push": False}
@@ -166,23 +273,23 @@ def chain(t0=5.0, k=4, tot=10.0):
 
 def test_trial_record_p_is_relative_to_the_first_column():
     esec = chain(t0=5.0, tot=10.0)
-    rec = study.trial_record("hide", 7, "esec", esec, Prediction("hide", 2, 7.5), 1)
+    rec = trial_record("hide", 7, "esec", esec, Prediction("hide", 2, 7.5), 1)
     assert rec["t_pred"] == pytest.approx(2.5) and rec["P"] == pytest.approx(75.0)
     assert rec["prediction_column"] == 2 and rec["oracle_column"] == 1 and rec["columns"] == 4
-    wrong = study.trial_record("hide", 7, "esec", esec, Prediction("push", 1, 6.0), 1)
+    wrong = trial_record("hide", 7, "esec", esec, Prediction("push", 1, 6.0), 1)
     assert wrong["correct"] is False and wrong["P"] is None and wrong["t_pred"] == 1.0
-    none = study.trial_record("hide", 7, "sec", esec, Prediction(), 1)
+    none = trial_record("hide", 7, "sec", esec, Prediction(), 1)
     assert none["predicted"] == "unknown" and none["t_pred"] is None and none["P"] is None
 
 
 def test_paths_and_bad_options(tmp_path, capsys):
-    assert study.library_paths("libraries/block_world.json") == {
+    assert library_paths("libraries/block_world.json") == {
         "esec": "libraries/block_world_esec.json", "sec": "libraries/block_world_sec.json"}
-    assert study.library_paths("x/lib_sec.json") == study.library_paths("x/lib")
-    assert study.library_paths(tmp_path)["sec"] == str(tmp_path / "block_world_sec.json")
-    assert study.chain_folder("o", "camera", 2.0, 0.05) == os.path.join("o", "chains", "camera-s2-d0.05")
-    assert study.eval_variants(1, 2) == [100000, 100001]
-    assert study.train_variants(1, 2) == [150000, 150001]
+    assert library_paths("x/lib_sec.json") == library_paths("x/lib")
+    assert library_paths(tmp_path)["sec"] == str(tmp_path / "block_world_sec.json")
+    assert chain_cache.chain_folder("o", "camera", 2.0, 0.05) == os.path.join("o", "chains", "camera-s2-d0.05")
+    assert variants.eval_variants(1, 2) == [100000, 100001]
+    assert variants.train_variants(1, 2) == [150000, 150001]
     for argv, word in [(["--actions", "fly"], "fly"),
                        (["--variants", "0"], "--variants"),
                        (["--noise-mm", "2"], "--perception camera"),
@@ -203,8 +310,8 @@ def write_library(tmp_path, esec):
     other = Esec(esec.roles, tuple(dataclasses.replace(c, tn=tuple(flip.get(x, x) for x in c.tn))
                                    for c in esec.columns), esec.tot)
     stem = tmp_path / "lib.json"
-    for mode, path in study.library_paths(str(stem)).items():
-        calibrate({"hide": [esec, esec], "other": [other, other]}, mode).save(path)
+    for mode, path in library_paths(str(stem)).items():
+        save_library(calibrate({"hide": [esec, esec], "other": [other, other]}, mode), path)
     return stem
 
 
@@ -240,7 +347,7 @@ def test_encode_predict_bad_library_exit_2_no_output(tmp_path, capsys):
 
 
 def test_encode_predict_default_library_when_committed(tmp_path, capsys):
-    files = study.library_paths(study.DEFAULT_LIBRARY)
+    files = library_paths(DEFAULT_LIBRARY)
     if not all(os.path.isfile(f) for f in files.values()):
         pytest.skip("no committed library yet (python -m sequences.study --build-library)")
     out = tmp_path / "out.json"

@@ -1,0 +1,95 @@
+"""The study's text reports: the per-action table, the comparison with the paper's
+Table 1 and the noise sweep's table."""
+from __future__ import annotations
+
+import json
+
+from esec_drake.prediction.predictor_core import MODES
+
+
+def _pct(x):
+    return "   -  " if x is None else f"{100 * x:5.1f}%"
+
+
+def _num(x, fmt="5.1f"):
+    if x is None:
+        width = int(fmt.split(".")[0] or 5)
+        return "-".rjust(max(width, 1) - 2).ljust(max(width, 1))
+    return format(x, fmt)
+
+
+def _cols(stats):
+    p, o = stats["median_prediction_column"], stats["median_oracle_column"]
+    return f"{_num(p, '4.1f')} / {_num(o, '4.1f')}"
+
+
+def _late(stats) -> str:
+    mean, top = stats["later_by_columns_mean"], stats["later_by_columns_max"]
+    late = stats["later"] - stats["unknown"]
+    text = f"{late} correct by {mean:.1f} columns on average, at most {top}" if late else \
+        "no correct prediction late"
+    return f"{text}; {stats['unknown']} never predicted"
+
+
+def format_table(summary: dict) -> str:
+    """The per-action table: accuracy, median P, median prediction vs oracle column and
+    the share of trials later than the oracle, ESEC beside SEC."""
+    head = (f"{'action':<12} {'n':>4}  {'acc ESEC':>8} {'acc SEC':>8}  {'P ESEC':>6} "
+            f"{'P SEC':>6}  {'col ESEC/oracle':>15} {'col SEC/oracle':>15}  "
+            f"{'later ESEC':>10} {'later SEC':>10}")
+    lines = [head, "-" * len(head)]
+    rows = list(summary["per_action"].items()) + [("all", summary["overall"])]
+    for name, s in rows:
+        e, c = s["esec"], s["sec"]
+        if name == "all":
+            lines.append("-" * len(head))
+        lines.append(
+            f"{name:<12} {e['trials']:>4}  {_pct(e['accuracy']):>8} {_pct(c['accuracy']):>8}  "
+            f"{_num(e['median_P']):>6} {_num(c['median_P']):>6}  {_cols(e):>15} {_cols(c):>15}  "
+            f"{_pct(e['later_share']):>10} {_pct(c['later_share']):>10}")
+    o = summary["overall"]
+    for m in MODES:
+        s = o[m]
+        lines.append(f"{m.upper():>4}: {s['correct']}/{s['trials']} correct, {s['wrong']} wrong, "
+                     f"{s['unknown']} unknown; later than the oracle in {s['later']} "
+                     f"({_late(s)}), "
+                     f"earlier in {s['earlier']}")
+    bad = [a for a, ok in summary["checks"]["esec_median_P_ge_sec"].items() if not ok]
+    lines.append("ESEC median P >= SEC median P for every action" if not bad else
+                 f"ESEC median P < SEC median P (or no ESEC P) for: {', '.join(bad)}")
+    return "\n".join(lines)
+
+
+def table1_text(summary: dict) -> str:
+    """Our median durations and prediction moments beside the paper's Table 1 (seconds;
+    the paper's numbers are means, with standard deviations)."""
+    from esec_drake.resources import reference_file
+    with open(reference_file("paper_tables.json")) as f:
+        paper = json.load(f)["table1_human_demonstration"]
+    per = summary["per_action"]
+    lines = [f"{'Table 1':11} {'duration':>9} {'paper':>11} {'ESEC pred.':>11} {'paper':>10}"
+             f" {'SEC pred.':>10} {'paper':>10}"]
+    for action, row in paper.items():
+        if action not in per:
+            continue
+        e, s = per[action]["esec"], per[action]["sec"]
+        lines.append(f"{action:11} {_num(e['median_tot'], '9.1f')} {row['duration']:5.1f} ({row['duration_sd']:3.1f})"
+                     f" {_num(e['median_t_pred'], '11.1f')} {row['esec_prediction']:4.1f} ({row['esec_prediction_sd']:3.1f})"
+                     f" {_num(s['median_t_pred'], '10.1f')} {row['sec_prediction']:4.1f} ({row['sec_prediction_sd']:3.1f})")
+    return "\n".join(lines)
+
+
+def format_sweep(levels: list[dict]) -> str:
+    """The noise sweep's table: accuracy, median P and the share later than the oracle
+    per camera noise level, ESEC beside SEC."""
+    head = (f"{'camera noise':<22} {'acc ESEC':>8} {'acc SEC':>8}  {'P ESEC':>6} {'P SEC':>6}  "
+            f"{'later ESEC':>10} {'later SEC':>10}")
+    lines = [head, "-" * len(head)]
+    for lv in levels:
+        name = f"sigma {lv['sigma_mm']:g} mm" + (f" + {100 * lv['dropout']:g}% dropout"
+                                                  if lv["dropout"] else "")
+        e, s = lv["overall"]["esec"], lv["overall"]["sec"]
+        lines.append(f"{name:<22} {_pct(e['accuracy']):>8} {_pct(s['accuracy']):>8}  "
+                     f"{_num(e['median_P']):>6} {_num(s['median_P']):>6}  "
+                     f"{_pct(e['later_share']):>10} {_pct(s['later_share']):>10}")
+    return "\n".join(lines)
