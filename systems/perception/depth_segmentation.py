@@ -137,9 +137,23 @@ def _label_rows(label: np.ndarray, lut: np.ndarray) -> np.ndarray:
 
 
 class DepthSegmenter:
-    """Holds what does not change between frames of one fixed camera (pixel rays in the
-    world, label table). Immutable after construction; a call is a pure function of its
-    arguments.
+    """Back-projects depth images of one fixed camera and groups their points by object.
+
+    Holds what does not change between frames (pixel rays in the world, label table).
+    Immutable after construction; a call is a pure function of its arguments.
+
+    Args:
+        K: 3x3 camera intrinsics, pixels.
+        shape: (H, W) of the images, rows and columns.
+        X_WC: camera pose in world, 4x4 homogeneous (or a ``RigidTransform``); camera axes
+            +z forward, +x right, +y down.
+        label_to_row: render label -> object row; several labels may share a row (an
+            object made of several bodies). Unlisted labels are ignored.
+        n_objects: number of object rows n.
+        min_points: an object with fewer returning pixels is not visible.
+        noise: optional depth noise, seeded with ``[noise.seed, frame]``.
+        pixel_offset: pixel (i, j)'s centre is at image coordinates (i + offset, j + offset);
+            0.5 for Drake's RenderEngineVtk, 0 for the OpenCV convention (module docstring).
     """
 
     def __init__(self, K: np.ndarray, shape: tuple[int, int], X_WC,
@@ -158,7 +172,20 @@ class DepthSegmenter:
 
     def __call__(self, depth: np.ndarray, label: np.ndarray, frame: int = 0,
                  return_clouds: bool = True):
-        """See :func:`segment_depth`."""
+        """Segments one frame.
+
+        Args:
+            depth: (H, W) (or (H, W, 1)) float depth in metres, inf / 0 / NaN = no return.
+            label: (H, W) (or (H, W, 1)) integer render labels.
+            frame: frame index (only seeds the noise).
+            return_clouds: when False, ``clouds`` is None (saves the per-object views).
+
+        Returns:
+            ``(boxes, visible, clouds)``: boxes (n, 6) world AABBs ``[xmin, ymin, zmin,
+            xmax, ymax, zmax]`` in metres, NaN rows for objects not visible; visible (n,)
+            bool; clouds a tuple of n (k, 3) world-point arrays (empty (0, 3) for objects
+            not visible), or None.
+        """
         n = self.n_objects
         depth = np.asarray(depth)
         if depth.ndim == 3:
@@ -224,37 +251,3 @@ class DepthSegmenter:
             clouds = tuple(points[starts[i]:starts[i] + counts[i]] if visible[i] else empty
                            for i in range(n))
         return boxes, visible, clouds
-
-
-def segment_depth(depth: np.ndarray, label: np.ndarray, K: np.ndarray, X_WC,
-                  label_to_row: dict[int, int], n_objects: int, min_points: int = 12,
-                  noise: DepthNoise | None = None, frame: int = 0,
-                  return_clouds: bool = True, pixel_offset: float = VTK_PIXEL_OFFSET):
-    """Back-projects a depth image and groups its points by object.
-
-    Args:
-        depth: (H, W) (or (H, W, 1)) float depth in metres, inf / 0 / NaN = no return.
-        label: (H, W) (or (H, W, 1)) integer render labels.
-        K: 3x3 camera intrinsics, pixels.
-        X_WC: camera pose in world, 4x4 homogeneous (or a ``RigidTransform``); camera axes
-            +z forward, +x right, +y down.
-        label_to_row: render label -> object row; several labels may share a row (an
-            object made of several bodies). Unlisted labels are ignored.
-        n_objects: number of object rows n.
-        min_points: an object with fewer returning pixels is not visible.
-        noise: optional depth noise, seeded with ``[noise.seed, frame]``.
-        frame: frame index (only seeds the noise).
-        return_clouds: when False, ``clouds`` is None (saves the per-object views).
-        pixel_offset: pixel (i, j)'s centre is at image coordinates (i + offset, j + offset);
-            0.5 for Drake's RenderEngineVtk, 0 for the OpenCV convention (module docstring).
-
-    Returns:
-        ``(boxes, visible, clouds)``: boxes (n, 6) world AABBs ``[xmin, ymin, zmin, xmax,
-        ymax, zmax]`` in metres, NaN rows for objects not visible; visible (n,) bool;
-        clouds a tuple of n (k, 3) world-point arrays (empty (0, 3) for objects not
-        visible), or None.
-    """
-    depth = np.asarray(depth)
-    segmenter = DepthSegmenter(K, depth.shape[:2], X_WC, label_to_row, n_objects,
-                               min_points, noise, pixel_offset)
-    return segmenter(depth, label, frame, return_clouds)

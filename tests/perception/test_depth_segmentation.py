@@ -1,5 +1,5 @@
-"""segment_depth: back-projection, grouping, visibility and seeded noise, on synthetic images
-and on images rendered by Drake's EGL camera."""
+"""DepthSegmenter: back-projection, grouping, visibility and seeded noise, on synthetic
+images and on images rendered by Drake's EGL camera."""
 from __future__ import annotations
 
 import numpy as np
@@ -26,10 +26,18 @@ from esec_drake.perception.depth_segmentation import (
     VTK_PIXEL_OFFSET,
     DepthNoise,
     DepthSegmenter,
-    segment_depth,
 )
 
 # --- synthetic images ---------------------------------------------------------------------
+
+
+def segment_depth(depth, label, K, X_WC, label_to_row, n_objects, min_points=12, noise=None,
+                  frame=0, return_clouds=True, pixel_offset=VTK_PIXEL_OFFSET):
+    """One frame through a DepthSegmenter made for it (as ObjectPerception makes one)."""
+    segmenter = DepthSegmenter(K, np.asarray(depth).shape[:2], X_WC, label_to_row, n_objects,
+                               min_points, noise, pixel_offset)
+    return segmenter(depth, label, frame, return_clouds)
+
 
 H, W = 60, 80
 K = np.array([[100.0, 0, (W - 1) / 2], [0, 100.0, (H - 1) / 2], [0, 0, 1]])
