@@ -1,6 +1,6 @@
 """esec_drake: action prediction with Enriched Semantic Event Chains, in Drake.
 
-One subpackage per concept of the paper (Ziaeetabar et al., *Action Prediction in Humans
+One subpackage per concept of the paper (Wörgötter et al., *Action Prediction in Humans
 and Robots*):
 
     event_chain   relations (T/N, SSR, DSR), the accumulator that builds the ESEC,
