@@ -53,14 +53,6 @@ straight and spread 0.35 rad outwards; the pads are then 0.150 m apart."""
 MIN_WIDTH, MAX_WIDTH = 0.0, 0.12   # closed_finger_angles domain (all within the joint limits)
 
 
-def finger_pad_inward(proximal: float, distal: float) -> tuple[float, float]:
-    """(inward displacement from the knuckle, z in P) of a finger's pad point."""
-    phi = proximal + distal
-    u = PROXIMAL_LENGTH * np.sin(proximal) + TIP_CENTRE * np.sin(phi) + FINGER_RADIUS
-    z = KNUCKLE_Z + PROXIMAL_LENGTH * np.cos(proximal) + TIP_CENTRE * np.cos(phi)
-    return float(u), float(z)
-
-
 def finger_joint_angles(width: float, z: float = GRASP_Z) -> tuple[float, float]:
     """(proximal, distal) putting a pad point at half-width width/2 from the palm axis,
     height z; the elbow-out (distal >= 0) solution of the planar two-link inverse
@@ -91,13 +83,3 @@ def closed_finger_angles(width: float) -> np.ndarray:
         raise ValueError(f"width {width} outside [{MIN_WIDTH}, {MAX_WIDTH}] m")
     proximal, distal = finger_joint_angles(width)
     return np.array([proximal, distal] * 3)
-
-
-def pad_points(angles) -> np.ndarray:
-    """(3, 3) pad points (rows a, b, c) in the palm frame P for joint angles (6,)."""
-    q = np.asarray(angles, dtype=float)
-    out = np.zeros((3, 3))
-    for i, (sign, y) in enumerate(((-1.0, 0.0), (1.0, FINGER_Y), (1.0, -FINGER_Y))):
-        u, z = finger_pad_inward(q[2 * i], q[2 * i + 1])
-        out[i] = (sign * (KNUCKLE_X - u), y, z)
-    return out

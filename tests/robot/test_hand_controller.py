@@ -2,9 +2,21 @@
 import numpy as np
 import pytest
 
+from esec_drake.robot import hand_geometry as H
 from esec_drake.robot.action_plans import OPEN_APERTURE
 from esec_drake.robot.hand_controller import WIDEST_GRASP, HandController, finger_angles
-from esec_drake.robot.hand_geometry import OPEN_FINGER_ANGLES, closed_finger_angles, pad_points
+from esec_drake.robot.hand_geometry import OPEN_FINGER_ANGLES, closed_finger_angles
+
+
+def pad_distance(angles) -> float:
+    """Thumb pad to finger b's pad along the palm's x (m), by the fingers' planar forward
+    kinematics (hand_geometry's module docstring; test_robot_models checks the closed
+    angles against the SDF): each pad lies ``u`` inwards of its knuckle, u = L1 sin(p) +
+    (L2 - r) sin(p + d) + r."""
+    def inward(proximal, distal):
+        return (H.PROXIMAL_LENGTH * np.sin(proximal)
+                + H.TIP_CENTRE * np.sin(proximal + distal) + H.FINGER_RADIUS)
+    return 2 * H.KNUCKLE_X - inward(angles[0], angles[1]) - inward(angles[2], angles[3])
 
 
 def test_open_aperture_gives_the_open_hand():
@@ -52,7 +64,7 @@ def test_monotonicity_between_004_and_015():
     assert np.all(np.diff(proximal[~below]) > 0)
     assert proximal.argmin() == np.flatnonzero(below)[-1]
     assert not (np.all(np.diff(proximal) <= 0) or np.all(np.diff(proximal) >= 0))
-    width = np.array([pad_points(a)[1, 0] - pad_points(a)[0, 0] for a in angles])
+    width = np.array([pad_distance(a) for a in angles])
     assert np.all(np.diff(width) > 0)
     # the blend stays close to the commanded pad distance (1.5 mm)
     np.testing.assert_allclose(width, w, atol=1.5e-3)

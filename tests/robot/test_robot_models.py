@@ -208,9 +208,6 @@ def test_closed_fingers_touch_a_box_of_the_given_width(width):
     np.testing.assert_allclose(pads[:, 2], 0.0, atol=0.003)     # at the grasp frame height
     np.testing.assert_allclose(pads[:, 0], [-width / 2, width / 2, width / 2], atol=0.003)
     np.testing.assert_allclose(pads[1:, 1], [H.FINGER_Y, -H.FINGER_Y], atol=1e-9)
-    # the module's own forward kinematics agrees with the SDF
-    X_PG = grasp.GetFixedPoseInBodyFrame()
-    np.testing.assert_allclose(H.pad_points(angles), X_PG.multiply(pads.T).T, atol=1e-9)
 
 
 @pytest.mark.parametrize("config", CONFIGS)
