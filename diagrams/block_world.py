@@ -18,8 +18,16 @@ import os
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role, SceneGraph
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Role,
+    SceneGraph,
+)
 from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
@@ -38,10 +46,28 @@ from esec_drake.diagrams.esec_pipeline import (
 )
 from esec_drake.event_chain.port_types import Esec
 from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.output_files import atomic_path, write_text
 from esec_drake.resources import models_folder, resolve_model_url, scene_file
 
 SCENARIO = scene_file("scenes/block_world.yaml")
 SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
+# Where a recording's viewer starts (world frame, metres): in front of the table, to the
+# right of the depth camera and a little higher, looking at the centre of the table top
+# (the world origin; the table is 0.6 m x 0.5 m).
+RECORDING_CAMERA = (0.45, -0.85, 0.55)
+RECORDING_TARGET = (0.0, 0.0, 0.0)
+
+
+def local_meshcat() -> Meshcat:
+    """A Meshcat server for recordings that listens on this machine only (localhost):
+    a simulation's viewer is not served to the network."""
+    return Meshcat(MeshcatParams(host="localhost"))
+
+
+def frame_scene(meshcat: Meshcat, camera, target) -> None:
+    """Point the viewer's camera from ``camera`` at ``target`` (world frame, metres);
+    a saved recording (StaticHtml) opens with this view."""
+    meshcat.SetCameraPose(np.asarray(camera, dtype=float), np.asarray(target, dtype=float))
 
 
 @dataclass
@@ -156,6 +182,7 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
 
     visualizer = None
     if meshcat is not None:
+        frame_scene(meshcat, RECORDING_CAMERA, RECORDING_TARGET)
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat,
             MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / frame_rate))
@@ -194,27 +221,25 @@ def simulate(world: BlockWorld, record: str | None = None, svg: str | None = Non
     if world.visualizer is not None and record:
         world.visualizer.StopRecording()
         world.visualizer.PublishRecording()
-        os.makedirs(os.path.dirname(os.path.abspath(record)), exist_ok=True)
-        with open(record, "w") as f:
-            f.write(world.meshcat.StaticHtml())
+        write_text(record, world.meshcat.StaticHtml())
     acc = world.chain.accumulator
     return acc.GetOutputPort("esec").Eval(acc.GetMyContextFromRoot(simulator.get_context()))
 
 
 def write_diagram_svg(diagram, path: str) -> str:
-    """Draw the Diagram with graphviz; without ``dot`` write the .dot text instead."""
+    """Draw the Diagram with graphviz; without ``dot`` write the .dot text instead.
+    Returns the path written."""
     import shutil
 
     import pydot
     dot = diagram.GetGraphvizString(max_depth=1)
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     if shutil.which("dot") is None:
         path = os.path.splitext(path)[0] + ".dot"
-        with open(path, "w") as f:
-            f.write(dot)
+        write_text(path, dot)
         return path
     (graph,) = pydot.graph_from_dot_data(dot)
-    graph.write_svg(path)
+    with atomic_path(path, suffix=".svg") as tmp:
+        graph.write_svg(tmp)
     return path
 
 
@@ -225,7 +250,7 @@ def simulate_scene(name: str, variant: int = 0, perception: str = "camera",
     block_world.yaml), with keyword overrides of its fields (e.g. ``noise=``)."""
     scenario = load_scenario(SCENARIO, action=name, variant=variant, perception=perception,
                              **overrides)
-    meshcat = Meshcat() if record else None
+    meshcat = local_meshcat() if record else None
     world = build_block_world(scenario, meshcat)
     start = time.perf_counter()
     esec = simulate(world, record=record, svg=svg, progress=progress)

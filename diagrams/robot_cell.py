@@ -33,6 +33,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 from pydrake.systems.sensors import CameraConfig
 
+from esec_drake.diagrams.block_world import frame_scene, local_meshcat, write_diagram_svg
 from esec_drake.diagrams.esec_pipeline import (
     DepthNoiseConfig,
     EsecChain,
@@ -40,6 +41,7 @@ from esec_drake.diagrams.esec_pipeline import (
     add_perception,
 )
 from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.output_files import write_text
 from esec_drake.perception.observations import GROUND, HAND, OBJECT
 from esec_drake.prediction.predictor import Predictor
 from esec_drake.resources import models_folder, resolve_model_url, scene_file
@@ -50,6 +52,11 @@ from esec_drake.robot.grasp_monitor import GraspMonitor, MonitoredRobot, declare
 from esec_drake.robot.hand_controller import HandController
 
 SCENARIO = scene_file("scenes/robot_cell.yaml")
+# Where a recording's viewer starts (world frame, metres): in front of the table (1.4 m x
+# 0.9 m, its top the plane z = 0) and above it, far enough back to see both arms (bases at
+# x = -/+0.6 m, up to about 1.1 m high), looking at the table's centre between them.
+RECORDING_CAMERA = (0.25, -1.75, 1.15)
+RECORDING_TARGET = (0.0, 0.0, 0.15)
 
 
 @dataclass
@@ -326,8 +333,10 @@ def add_robots(builder, cell: CellPlant, scenario: RobotCellScenario, observatio
 
 
 def add_visualizer(builder, cell: CellPlant, scenario: RobotCellScenario, meshcat):
+    """Visualise the cell in ``meshcat`` (if given), its viewer framing the table."""
     if meshcat is None:
         return None
+    frame_scene(meshcat, RECORDING_CAMERA, RECORDING_TARGET)
     return MeshcatVisualizer.AddToBuilder(
         builder, cell.scene_graph, meshcat,
         MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / scenario.camera.fps))
@@ -369,7 +378,6 @@ def start_simulation(diagram, monitor: GraspMonitor, visualizer=None, svg: str |
     Returns (simulator, its root context); the caller calls Initialize."""
     from pydrake.systems.analysis import Simulator
 
-    from esec_drake.diagrams.block_world import write_diagram_svg
     if svg:
         write_diagram_svg(diagram, svg)
     simulator = Simulator(diagram)
@@ -387,9 +395,7 @@ def save_recording(visualizer, meshcat, path: str | None) -> None:
         return
     visualizer.StopRecording()
     visualizer.PublishRecording()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w") as f:
-        f.write(meshcat.StaticHtml())
+    write_text(path, meshcat.StaticHtml())
 
 
 class TimedRun:
@@ -429,7 +435,7 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
     from esec_drake.robot.commands import DONE, FAILED
 
     targets = scenario.targets(config, action)
-    meshcat = Meshcat() if record else None
+    meshcat = local_meshcat() if record else None
     cell = build_robot_cell(scenario, config, robot, {robot: RobotCommand(1, action, targets)},
                             meshcat)
     simulator, root = start_simulation(cell.diagram, cell.monitor, cell.visualizer, svg)

@@ -27,6 +27,7 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
 
+from esec_drake.diagrams.block_world import local_meshcat
 from esec_drake.diagrams.esec_pipeline import add_esec_chain
 from esec_drake.diagrams.robot_cell import (
     TimedRun,
@@ -159,7 +160,7 @@ class GameRun(TimedRun):
 def simulate_game(sequence: SequenceScenario, record: str | None = None,
                   svg: str | None = None, progress=None) -> GameRun:
     """Run the sequence until its last action ends, a fault ends it, or the timeout."""
-    meshcat = Meshcat() if record else None
+    meshcat = local_meshcat() if record else None
     game = build_robot_game(sequence, meshcat)
     simulator, root = start_simulation(game.diagram, game.monitor, game.visualizer, svg)
     sequencer_context = game.sequencer.GetMyContextFromRoot(root)

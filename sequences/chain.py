@@ -33,6 +33,7 @@ import numpy as np
 
 from esec_drake.cli.main import prog as command_prog
 from esec_drake.game.timing import completion_time, percent_time_saved, schedule
+from esec_drake.output_files import OutputError, check_output_path, save_figure, write_json
 from esec_drake.resources import reference_file
 
 ACTIONS = ("take_down", "put_on_top", "shake", "push", "hide")
@@ -40,10 +41,11 @@ PAPER_TABLES = reference_file("paper_tables.json")
 ORDERS = np.array(list(itertools.permutations(range(len(ACTIONS)))))  # (120, 5)
 EXAMPLE = ("hide", "shake", "take_down", "push", "put_on_top")      # Figure 4, top
 MODES = ("none", "sec", "esec")
+OUTPUTS = ("chain.json", "figure4_histograms.png", "figure4_timeline.png")  # in --out
 
 
 class SourceError(Exception):
-    """A bad --source: reported as one line, exit status 2."""
+    """A bad --source, --draws or --out: reported as one line, exit status 2."""
 
 
 def paper_tables() -> dict:
@@ -186,7 +188,7 @@ def plot_histograms(times: dict, path: str, paper_none_mean: float) -> None:
     ax.set_title(f"{times['none'].size:,} cases (all orders of the five actions)")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -220,7 +222,7 @@ def plot_timeline(durations, esec_moments, actions, path: str) -> float:
                  f"{ends_none.max():.1f} s without prediction (P = {(1 - done / ends_none.max()) * 100:.1f})",
                  fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
     plt.close(fig)
     return float(done)
 
@@ -228,6 +230,11 @@ def plot_timeline(durations, esec_moments, actions, path: str) -> float:
 def run(source: str, draws: int, seed: int, out: str) -> dict:
     if draws < 1:
         raise SourceError(f"--draws must be >= 1, got {draws}")
+    for name in OUTPUTS:   # a bad --out fails before the work
+        try:
+            check_output_path(os.path.join(out, name))
+        except OutputError as e:
+            raise SourceError(str(e)) from None
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     if source == "table1":
@@ -247,9 +254,7 @@ def run(source: str, draws: int, seed: int, out: str) -> dict:
     result = {"source": source, "seed": seed, "draws": draws, "cases": int(times["none"].size),
               "seconds": round(seconds, 3), "sequences": sequences,
               "all_orders": summarise(times, slice(None))}
-    os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "chain.json"), "w") as f:
-        json.dump(result, f, indent=1)
+    write_json(os.path.join(out, "chain.json"), result)
     plot_histograms(times, os.path.join(out, "figure4_histograms.png"),
                     paper["table2_sequences"]["human_total_without_prediction"]["mean"])
     mean_d = draw["duration"].mean(axis=0)

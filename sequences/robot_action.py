@@ -23,7 +23,7 @@ import sys
 from esec_drake.cli.main import prog as command_prog
 from esec_drake.diagrams.robot_cell import SCENARIO, load_scenario, simulate_action
 from esec_drake.event_chain.esec_table import format_esec
-from esec_drake.output_files import write_json
+from esec_drake.output_files import OutputError, check_output_path, write_json
 from esec_drake.robot.action_plans import ACTIONS
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
@@ -72,7 +72,10 @@ def main(argv=None) -> int:
             scenario = dataclasses.replace(scenario, perception=args.perception)
         scenario.robot(args.robot)
         scenario.targets(args.config, args.action)
-    except (ValueError, OSError, RuntimeError) as error:
+        for path in (args.json, args.record, args.svg):   # before the run, not after
+            if path:
+                check_output_path(path)
+    except (ValueError, OSError, RuntimeError, OutputError) as error:
         print(f"robot_action: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
 

@@ -28,7 +28,7 @@ import sys
 
 from esec_drake.cli.main import prog as command_prog
 from esec_drake.diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
-from esec_drake.output_files import write_json
+from esec_drake.output_files import OutputError, check_output_path, save_figure, write_json
 from esec_drake.resources import sequence_file
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
@@ -114,8 +114,17 @@ def plot_timeline(result: dict, path: str) -> None:
     ax.set_title(title)
     ax.invert_yaxis()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
+
+
+RECORDED = ("game.html", "diagram.svg", "timeline.png")   # what --record DIR holds
+
+
+def output_paths(record: str | None, json_path: str | None) -> list[str]:
+    """Every file a run writes."""
+    paths = [os.path.join(record, name) for name in RECORDED] if record else []
+    return paths + ([json_path] if json_path else [])
 
 
 def run(path: str, mode: str | None = None, record: str | None = None,
@@ -138,7 +147,9 @@ def main(argv=None) -> int:
         if args.mode is not None and args.mode not in MODES:
             raise ValueError(f"unknown mode {args.mode!r}; valid: {', '.join(MODES)}")
         load_sequence(args.scenario, **overrides(args.mode, args.predict_among))
-    except (ValueError, OSError, RuntimeError) as error:
+        for path in output_paths(args.record, args.json):   # before the game, not after
+            check_output_path(path)
+    except (ValueError, OSError, RuntimeError, OutputError) as error:
         print(f"run: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
