@@ -5,6 +5,7 @@
     SceneGraph -> GeometryOracle                   >-> Relations -> EsecAccumulator
                                  (one of the two) /
     SceneGraph -> MeshcatVisualizer (optional recording)
+    observations -> ObservationLog (optional: the frames, for a tracks file)
 
 The MultibodyPlant only holds the models (the table from model directives, the blocks
 made from their per-variant specification) and is not simulated:
@@ -19,6 +20,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import (
     Meshcat,
@@ -31,7 +33,7 @@ from pydrake.geometry import (
 from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
@@ -47,6 +49,8 @@ from esec_drake.diagrams.esec_pipeline import (
 from esec_drake.event_chain.port_types import Esec
 from esec_drake.event_chain.relation_params import RelationParams
 from esec_drake.output_files import atomic_path, write_text
+from esec_drake.perception.observations import ObjectObservations, View
+from esec_drake.perception.tracks_file import Tracks, tracks_from_arrays
 from esec_drake.resources import models_folder, resolve_model_url, scene_file
 
 SCENARIO = scene_file("scenes/block_world.yaml")
@@ -110,6 +114,49 @@ class BlockWorld:
     meshcat: "Meshcat | None"
     visualizer: "MeshcatVisualizer | None"
     sensor: "RgbdSensor | None"
+    view: View = View()                        # the camera's axes (the chain's L/R/F/Ba)
+    log: "ObservationLog | None" = None        # with keep_observations
+
+
+class ObservationLog(LeafSystem):
+    """Keeps every frame a perception front-end puts out: input ``observations``
+    (ObjectObservations), read by a periodic publish event at ``frame_rate`` Hz from
+    t = 0, the times the chain's updates read it. The frames go to a Python list, not to
+    the context (``frames()``); a Diagram with a log is simulated once.
+
+    Only diagrams that export their tracks have one: it adds no work to the frame (the
+    front-end's output is cached and the chain reads the same value)."""
+
+    def __init__(self, model_value: AbstractValue, frame_rate: float):
+        super().__init__()
+        self.DeclareAbstractInputPort("observations", model_value)
+        self.DeclarePeriodicPublishEvent(1.0 / frame_rate, 0.0, self._Record)
+        self._frames: list[ObjectObservations] = []
+
+    def _Record(self, context):
+        obs = self.get_input_port(0).Eval(context)
+        if not self._frames or obs.t > self._frames[-1].t + 1e-12:
+            self._frames.append(obs)
+
+    def frames(self) -> list[ObjectObservations]:
+        return list(self._frames)
+
+
+def observed_tracks(frames, view: View, fps: float, before: float | None = None) -> Tracks:
+    """The frames of an ObservationLog as Tracks (boxes in metres, world frame, NaN where
+    not visible; ``destroyed`` marks; no point clouds), those with ``t < before`` only:
+    a simulation that ends at ``before`` runs no update there, so its chain never saw
+    that frame."""
+    if before is not None:
+        frames = [f for f in frames if f.t < before]
+    if not frames:
+        raise ValueError("no observed frames to make tracks of")
+    first = frames[0]
+    boxes = np.stack([np.where(f.visible[:, None], f.boxes, np.nan) for f in frames])
+    return tracks_from_arrays(first.names, first.kinds, np.array([f.t for f in frames]),
+                              boxes, view=view, fps=fps,
+                              destroyed=np.stack([np.asarray(f.destroyed, bool) for f in frames]),
+                              path="<simulated scene>")
 
 
 def _plate(name: str, size, centre, rgba) -> str:
@@ -143,8 +190,10 @@ def block_sdf(obj) -> str:
             f'</model></sdf>')
 
 
-def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = None) -> BlockWorld:
-    """Build the Diagram of ``scenario``; with ``meshcat`` it is visualised there."""
+def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = None,
+                      keep_observations: bool = False) -> BlockWorld:
+    """Build the Diagram of ``scenario``; with ``meshcat`` it is visualised there; with
+    ``keep_observations`` an ObservationLog keeps the front-end's every frame."""
     if scenario.action not in ACTIONS:
         raise ValueError(f"unknown action {scenario.action!r}; valid: {', '.join(sorted(ACTIONS))}")
     if scenario.perception not in PERCEPTIONS:
@@ -180,6 +229,13 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
     chain = add_esec_chain(builder, perception.GetOutputPort("observations"), action.names,
                            action.kinds, view, scenario.relations, frame_rate)
 
+    log = None
+    if keep_observations:
+        observations = perception.GetOutputPort("observations")
+        log = builder.AddNamedSystem("observation_log",
+                                     ObservationLog(observations.Allocate(), frame_rate))
+        builder.Connect(observations, log.get_input_port(0))
+
     visualizer = None
     if meshcat is not None:
         frame_scene(meshcat, RECORDING_CAMERA, RECORDING_TARGET)
@@ -188,7 +244,8 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
             MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / frame_rate))
     diagram = builder.Build()
     diagram.set_name(f"block_world_{scenario.action}")
-    return BlockWorld(diagram, plant, scene_graph, action, chain, meshcat, visualizer, sensor)
+    return BlockWorld(diagram, plant, scene_graph, action, chain, meshcat, visualizer, sensor,
+                      view, log)
 
 
 @dataclass
@@ -199,6 +256,7 @@ class SceneRun:
     scenario: BlockWorldScenario
     sim_time: float
     wall_time: float
+    tracks: Tracks | None = None   # what the chain saw, with keep_tracks
 
 
 def simulate(world: BlockWorld, record: str | None = None, svg: str | None = None,
@@ -245,13 +303,20 @@ def write_diagram_svg(diagram, path: str) -> str:
 
 def simulate_scene(name: str, variant: int = 0, perception: str = "camera",
                    record: str | None = None, svg: str | None = None,
-                   progress=None, **overrides) -> SceneRun:
+                   progress=None, keep_tracks: bool = False, **overrides) -> SceneRun:
     """Simulate action ``name`` in the block-world scenario (sequences/scenes/
-    block_world.yaml), with keyword overrides of its fields (e.g. ``noise=``)."""
+    block_world.yaml), with keyword overrides of its fields (e.g. ``noise=``). With
+    ``keep_tracks`` the run's ``tracks`` are the front-end's boxes of every frame the
+    chain read (an esec-tracks/1 file of them encodes to the same chain, for the oracle)."""
     scenario = load_scenario(SCENARIO, action=name, variant=variant, perception=perception,
                              **overrides)
     meshcat = local_meshcat() if record else None
-    world = build_block_world(scenario, meshcat)
+    world = build_block_world(scenario, meshcat, keep_observations=keep_tracks)
     start = time.perf_counter()
     esec = simulate(world, record=record, svg=svg, progress=progress)
-    return SceneRun(esec, scenario, world.action.duration, time.perf_counter() - start)
+    wall = time.perf_counter() - start
+    tracks = None
+    if world.log is not None:
+        tracks = observed_tracks(world.log.frames(), world.view, scenario.camera.fps,
+                                 before=world.action.duration)
+    return SceneRun(esec, scenario, world.action.duration, wall, tracks)

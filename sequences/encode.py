@@ -4,6 +4,7 @@
     esec encode --scene hide [--variant N] [--perception camera|oracle]
                 [--sec] [--json OUT.json] [--record OUT.html] [--svg OUT.svg]
                 [--predict [--library PATH]]
+                [--export-tracks OUT.json [--export-decimals N]]
 
 A tracks file (format esec-tracks/1, see README) is replayed through the same
 Relations -> EsecAccumulator Systems that watch the simulated block world. The chain is
@@ -19,16 +20,34 @@ sequences/study.py). The JSON gains ``"prediction": {"action", "column", "t", "P
 time on the input's clock, ``P = (1 - (t - t_first) / tot) * 100`` with ``t_first`` the
 chain's first column (the hand's first appearance); all null (``action`` too) when no
 action is predicted. A missing or bad library is exit status 2 with one line.
+
+``--export-tracks OUT.json`` (with ``--scene``) writes what the scene's perception
+front-end saw as an esec-tracks/1 file: every frame the chain read (the camera rate,
+from t = 0), each visible object's box (the oracle's, or the camera's segmented boxes),
+the ``destroyed`` marks of split objects, and the ``view`` of the scene's camera. Times
+are exact; boxes too, unless ``--export-decimals N`` rounds them to N decimals of a
+metre (4: 0.1 mm, as the shipped example; a box near a relation's threshold can then
+cross it a frame earlier or later). With
+the oracle, ``esec encode OUT.json`` gives the scene's chain again; the camera's chain
+measures touching on point clouds, which the file does not carry, so its replay can
+differ.
+
+The shipped example ``examples/hide.tracks.json`` (the hide scene, variant 0, oracle,
+0.1 mm; in a checkout sequences/examples/) is found by that name from any directory:
+``esec encode examples/hide.tracks.json --predict``.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
 
 from esec_drake.cli.main import prog as command_prog
 from esec_drake.event_chain.esec_table import format_esec
-from esec_drake.output_files import write_json
-from esec_drake.perception.tracks_file import TracksError, load_tracks
+from esec_drake.output_files import OutputError, check_output_path, write_json, write_text
+from esec_drake.perception.tracks_file import TracksError, load_tracks, tracks_to_json
+from esec_drake.resources import scene_file
 
 EXIT_BAD_INPUT = 2
 
@@ -52,7 +71,44 @@ def parse_args(argv):
     p.add_argument("--library", metavar="PATH",
                    help="library for --predict (default libraries/block_world.json: "
                         "its _esec.json / _sec.json files)")
+    p.add_argument("--export-tracks", metavar="OUT.json",
+                   help="scene: write what the perception saw as an esec-tracks/1 file")
+    p.add_argument("--export-decimals", type=int, metavar="N",
+                   help="round the exported boxes to N decimals of a metre (4: 0.1 mm)")
     return p.parse_args(argv)
+
+
+def tracks_path(name: str) -> str:
+    """A tracks file given on the command line: a path, or a shipped example's name
+    (``examples/hide.tracks.json`` or ``hide.tracks.json``) when no such file is here."""
+    if os.path.isfile(name) or os.path.dirname(name) not in ("", "examples"):
+        return name
+    shipped = scene_file(os.path.join("examples", os.path.basename(name)))
+    return shipped if os.path.isfile(shipped) else name
+
+
+def tracks_text(tracks, decimals: int | None = None) -> str:
+    """An esec-tracks/1 file of ``tracks``: the header, then one line per frame."""
+    data = tracks_to_json(tracks)
+    frames = data.pop("frames")
+    if decimals is not None:
+        for frame in frames:
+            frame["boxes"] = {oid: [round(v, decimals) for v in box]
+                              for oid, box in frame["boxes"].items()}
+    head = json.dumps(data, allow_nan=False)
+    lines = ",\n".join(json.dumps(frame, allow_nan=False) for frame in frames)
+    return f'{head[:-1]}, "frames": [\n{lines}\n]}}\n'
+
+
+def check_outputs(args) -> None:
+    """Every output path, before any work: a bad one is bad input and writes nothing."""
+    for option in ("json", "record", "svg", "export_tracks"):
+        path = getattr(args, option)
+        if path is not None:
+            try:
+                check_output_path(path)
+            except OutputError as e:
+                raise InputError(str(e)) from None
 
 
 def load_prediction_library(args):
@@ -93,11 +149,18 @@ def format_prediction(entry: dict, esec) -> str:
 def run(args) -> dict:
     if (args.tracks is None) == (args.scene is None):
         raise InputError("give either a TRACKS.json file or --scene NAME")
+    if args.export_tracks is not None and args.scene is None:
+        raise InputError("--export-tracks needs --scene (a tracks file is already tracks)")
+    if args.export_decimals is not None and args.export_tracks is None:
+        raise InputError("--export-decimals needs --export-tracks")
+    if args.export_decimals is not None and not 0 <= args.export_decimals <= 9:
+        raise InputError(f"--export-decimals must be 0..9, got {args.export_decimals}")
+    check_outputs(args)
     library = load_prediction_library(args)  # before any work: a bad library writes nothing
     if args.tracks is not None:
         from esec_drake.diagrams.esec_pipeline import encode_tracks
         try:
-            esec = encode_tracks(load_tracks(args.tracks))
+            esec = encode_tracks(load_tracks(tracks_path(args.tracks)))
         except FileNotFoundError:
             raise InputError(f"{args.tracks}: no such file")
         except TracksError as e:
@@ -110,8 +173,13 @@ def run(args) -> dict:
             raise InputError(f"unknown perception {args.perception!r}; valid: {', '.join(PERCEPTIONS)}")
         if args.variant < 0:
             raise InputError(f"--variant must be >= 0, got {args.variant}")
-        esec = simulate_scene(args.scene, args.variant, args.perception,
-                              record=args.record, svg=args.svg).esec
+        scene = simulate_scene(args.scene, args.variant, args.perception, record=args.record,
+                               svg=args.svg, keep_tracks=args.export_tracks is not None)
+        esec = scene.esec
+        if args.export_tracks is not None:
+            write_text(args.export_tracks, tracks_text(scene.tracks, args.export_decimals))
+            print(f"wrote {args.export_tracks} ({scene.tracks.frame_count} frames, "
+                  f"{args.perception} boxes)")
     if args.sec:
         esec = esec.sec()
     print(format_esec(esec, sec=args.sec))
