@@ -135,7 +135,9 @@ def column_cells(frame: RelationFrame, roles, seen) -> tuple:
             cell = ("A", "A", "A") if seen[a] and seen[b] else ("U", "U", "U")
         else:
             cell = ("T" if frame.touching[a, b] else "N", frame.ssr[a, b], frame.dsr[a, b])
-        tn.append(cell[0]); ssr.append(cell[1]); dsr.append(cell[2])
+        tn.append(cell[0])
+        ssr.append(cell[1])
+        dsr.append(cell[2])
     return tuple(tn + ssr + dsr)
 
 

@@ -114,7 +114,6 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
     without points) in the frame of ``b`` (view coordinates): the points are cropped by
     the boxes before the k-d tree query, so both must be in one frame.
     """
-    n = len(b)
     ov = axis_overlaps(b) if overlaps is None else overlaps
     tol = params.touch_tolerance
     with np.errstate(invalid="ignore"):
@@ -158,7 +157,6 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
 def static_relations(b: np.ndarray, touching: np.ndarray, kinds, params: RelationParams,
                      overlaps: np.ndarray | None = None) -> np.ndarray:
     """(n, n) array of SSR strings; ssr[i, j] reads "i is <ssr> j". Diagonal is ''."""
-    n = len(b)
     ov = axis_overlaps(b) if overlaps is None else overlaps
     lo, hi = b[:, :3], b[:, 3:]
     pos = np.maximum(ov, 0.0)

@@ -208,7 +208,6 @@ class GeometryOracle(LeafSystem):
         visible |= self._is_ground
         boxes[~visible] = np.nan
         t = float(context.get_time())
-        n = len(self._names)
         output.set_value(ObjectObservations(
             t=t, frame=int(round(t * self._frame_rate)), names=self._names,
             kinds=self._kinds, boxes=boxes, visible=visible,

@@ -112,7 +112,6 @@ class ObjectPerception(LeafSystem):
         t = float(context.get_time())
         frame = int(round(t * self._frame_rate))
         boxes, visible, clouds = self._segmenter(depth.data, label.data, frame)
-        n = len(self._names)
         output.set_value(ObjectObservations(
             t=t, frame=frame, names=self._names, kinds=self._kinds, boxes=boxes,
             visible=visible, destroyed=self._Destroyed(context), clouds=clouds))

@@ -657,7 +657,7 @@ def test_relations_system_matches_relation_frame():
             simulator.AdvanceTo((k + 0.5) / 30.0)  # between frames: still frame k
             assert_same(port.Eval(rel_context), expected_frame(tracks, k))
     # The history matters: the descending hand is getting close to the cup ...
-    h, g, c, lid = 0, 1, 2, 3
+    h, c, lid = 0, 2, 3  # rows of hand, cup, lid (1 is the table)
     assert seen[12].dsr[h, c] == "GC" and seen[12].ssr[h, c] == "Ab"
     assert seen[12].dsr[c, lid] == "S" and seen[12].ssr[c, lid] == "Ar"
     # ... touches it at frame 20 and then halts on it (FMT while still moving).
