@@ -9,7 +9,16 @@ from esec_drake.block_world.choreography import Choreography
 
 
 class ScriptedMotion(LeafSystem):
-    """Outputs ``positions``, the plant's generalized positions q(t) from the script, and
+    """A block-world choreography as the plant's positions (numpy core: choreography).
+
+    .. pydrake_system::
+
+        name: ScriptedMotion
+        output_ports:
+        - positions
+        - destroyed
+
+    Outputs ``positions``, the plant's generalized positions q(t) from the script, and
     ``destroyed``, 1.0 for each of ``names`` that the script has split (else 0.0).
 
     Every scripted object is a free body (quaternion w, x, y, z then x, y, z). The values

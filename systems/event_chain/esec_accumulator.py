@@ -13,6 +13,14 @@ from esec_drake.event_chain.relation_params import RelationParams
 class EsecAccumulator(LeafSystem):
     """Roles, columns and flicker suppression (numpy core: esec_core).
 
+    .. pydrake_system::
+
+        name: EsecAccumulator
+        input_ports:
+        - relations
+        output_ports:
+        - esec
+
     Input ``relations`` (RelationFrame); output ``esec`` (Esec, the chain so far, with
     ``tot`` = the hand's time in view so far). The ``ChainState`` is abstract state,
     advanced by a periodic update at ``frame_rate`` Hz from

@@ -13,6 +13,14 @@ from esec_drake.perception.observations import ObjectObservations, View
 class Relations(LeafSystem):
     """T/N, SSR and DSR between every pair of objects (numpy core: relations_core).
 
+    .. pydrake_system::
+
+        name: Relations
+        input_ports:
+        - observations
+        output_ports:
+        - relations
+
     Input ``observations`` (ObjectObservations); output ``relations`` (RelationFrame) for
     the observations now. The DSR window's past frames are abstract state, appended by a
     periodic update at ``frame_rate`` Hz from

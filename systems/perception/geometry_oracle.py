@@ -66,8 +66,12 @@ class GeometryOracle(LeafSystem):
         name: GeometryOracle
         input_ports:
         - query_object
+        - destroyed (optional)
         output_ports:
         - observations
+
+    ``destroyed`` (one value per name, > 0.5 where the scene has split that object: its
+    cells read "X") may be left unconnected: then nothing is destroyed.
     """
 
     def __init__(self, plant, scene_graph, names: Sequence[str], kinds: Sequence[str],

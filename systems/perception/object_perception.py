@@ -39,8 +39,12 @@ class ObjectPerception(LeafSystem):
         input_ports:
         - depth_image
         - label_image
+        - destroyed (optional)
         output_ports:
         - observations
+
+    ``destroyed`` (one value per name, > 0.5 where the scene has split that object: its
+    cells read "X") may be left unconnected: then nothing is destroyed.
     """
 
     def __init__(self, names: Sequence[str], kinds: Sequence[str],

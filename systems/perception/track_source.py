@@ -14,7 +14,15 @@ from esec_drake.perception.tracks_file import Tracks
 
 
 class TrackSource(LeafSystem):
-    """Output port ``observations`` (``ObjectObservations``): the tracks frame at time t.
+    """Recorded tracks replayed as observations (numpy core: tracks_file).
+
+    .. pydrake_system::
+
+        name: TrackSource
+        output_ports:
+        - observations
+
+    Output port ``observations`` (``ObjectObservations``): the tracks frame at time t.
 
     The frame shown is the last one whose time is <= the context time (within
     ``TIME_TOLERANCE``); before the first frame, frame 0. The output depends on time only

@@ -12,6 +12,14 @@ from esec_drake.prediction.predictor_core import Prediction, PredictState, Templ
 class Predictor(LeafSystem):
     """Early action prediction against a template library (numpy core: predictor_core).
 
+    .. pydrake_system::
+
+        name: Predictor
+        input_ports:
+        - esec
+        output_ports:
+        - prediction
+
     Input ``esec`` (Esec, the chain so far, as EsecAccumulator outputs it); output
     ``prediction`` (Prediction). The ``PredictState`` (the current Prediction, how many
     input columns were processed, the running per-template sums) is abstract state,
