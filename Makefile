@@ -19,13 +19,15 @@ system-deps:
 	  else echo "note: graphviz 'dot' is missing; diagrams are written as .dot instead of .svg"; fi; }
 
 demo: $(STAMP) system-deps
-	$(PY) -m sequences.demo
+	$(VENV)/bin/esec demo
 
+# ruff first (its rules are in pyproject.toml): a lint error fails before the slow tests.
 test: $(STAMP) system-deps
+	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
-	$(PY) -m sequences.bench
+	$(VENV)/bin/esec bench
 
 clean:
 	rm -rf $(VENV) out
