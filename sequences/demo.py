@@ -21,7 +21,7 @@ import sys
 from esec_drake.cli.main import prog as command_prog
 from esec_drake.diagrams.block_world import simulate_scene
 from esec_drake.event_chain.esec_table import format_esec
-from esec_drake.output_files import write_json
+from esec_drake.output_files import OutputError, check_output_path, write_json
 from esec_drake.resources import reference_file, sequence_file
 
 REFERENCE = reference_file("figure1_hide_esec.json")
@@ -99,7 +99,7 @@ def play_game(args) -> int:
         print(f"       completion {'-' if completion is None else f'{completion:.1f}'} s, "
               f"real-time factor {result['rtf']:.2f}; "
               f"wrote {stem}.json and {stem}/ (game.html, diagram.svg, timeline.png)")
-    with open(os.path.join(os.path.dirname(REFERENCE), "paper_tables.json")) as f:
+    with open(reference_file("paper_tables.json")) as f:
         paper = json.load(f)
     print()
     print(table2(results, sequence.sequence, paper))
@@ -122,7 +122,12 @@ def main(argv=None) -> int:
     p.add_argument("--modes", default="none,sec,esec")
     p.add_argument("--no-hide", action="store_true", help="skip the block-world Hide")
     args = p.parse_args(argv)
-    os.makedirs(args.out, exist_ok=True)
+    try:   # a bad --out fails before the simulations, not after the first
+        for name in ("hide_esec.json", "game/sequence1_none.json"):
+            check_output_path(os.path.join(args.out, name))
+    except OutputError as e:
+        print(f"demo: {e}", file=sys.stderr)
+        return 2
     status = 0 if args.no_hide else hide_demo(args)
     return play_game(args) or status
 

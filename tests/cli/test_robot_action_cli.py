@@ -50,3 +50,9 @@ def test_missing_required_arguments_is_argparse_usage(capsys):
         cli.main(["--action", "hide"])
     assert exit_info.value.code == 2
     assert "--robot" in capsys.readouterr().err
+
+
+def test_an_output_path_that_cannot_be_written_is_refused_before_the_run(tmp_path, capsys):
+    assert cli.main(["--action", "hide", "--robot", "left", "--json", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "is a directory" in err

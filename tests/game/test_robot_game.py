@@ -58,3 +58,12 @@ def test_the_timeline_draws_a_wrong_prediction(tmp_path):
     path = tmp_path / "timeline.png"
     run_command.plot_timeline(result, str(path))
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_an_output_path_that_cannot_be_written_is_bad_input(capsys, tmp_path):
+    """Refused before the game is simulated (seconds), not after it (minutes)."""
+    (tmp_path / "file").write_text("x")
+    assert run_command.main([SEQUENCE1, "--json", str(tmp_path)]) == 2
+    assert run_command.main([SEQUENCE1, "--record", str(tmp_path / "file")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "is a directory" in err[0] and "not a directory" in err[1]
