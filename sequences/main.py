@@ -71,7 +71,7 @@ def main(argv=None, command: str = "esec") -> int:
     if first == "help" and rest:           # esec help NAME == esec NAME --help
         first, rest = rest[0], ["--help"]
     if first in ("-V", "--version"):
-        print(f"{command} {version()}")
+        print(f"esec {version()}")
         return 0
     if first not in SUBCOMMANDS:
         print(f"{command}: unknown subcommand {first!r}; valid: {', '.join(SUBCOMMANDS)}",
