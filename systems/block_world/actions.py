@@ -1,4 +1,4 @@
-"""The block-world actions as scripted human-like demonstrations (DESIGN section 7).
+"""The block-world actions as scripted human-like demonstrations (docs/design.md section "Block world").
 
 Each action is a function ``(variant) -> BlockWorldAction``: the objects (names, kinds,
 sizes, colours) and a ``Choreography`` of where they are at any time. Variant 0 is the

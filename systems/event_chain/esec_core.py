@@ -1,6 +1,6 @@
 """Building an ESEC from relation frames, causally, one frame at a time (no Drake here).
 
-Roles (DESIGN section 4), decided on touch events that persisted ``min_duration``:
+Roles (docs/design.md section "Roles"), decided on touch events that persisted ``min_duration``:
 
 * H is the hand, G the ground (given by the objects' kinds).
 * 1 is the first object the hand touches.

@@ -4,7 +4,7 @@ All functions take boxes already expressed in *view coordinates*: axis 0 = the c
 right, axis 1 = forward (away from the camera), axis 2 = up (against gravity). The box
 layout is ``[min0, min1, min2, max0, max1, max2]`` in metres.
 
-Decisions where the paper is silent or garbled (each is tested in tests/test_relations.py):
+Decisions where the paper is silent or garbled (each is tested in tests/event_chain/test_relations.py):
 
 * Touching (T/N). Point clouds touch when some pair of points is within
   ``touch_tolerance`` (k-d tree); boxes farther apart than that are N without a cloud

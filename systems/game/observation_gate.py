@@ -4,7 +4,7 @@ In the game each action gets an event chain of its own, watched by the other rob
 gate passes the perception's observations to that action's chain from the moment the
 action starts until it ends and, outside that window, the same frames with the hand
 unseen: the accumulator makes no column while the hand is not seen, so the chain starts
-when the action does and stands still after it (systems.esec_core). Those frames also go
+when the action does and stands still after it (esec_drake.event_chain.esec_core). Those frames also go
 without point clouds: their relations are never used, only their boxes (for the DSR
 window of the first frames inside), and without clouds Relations judges touching by the
 boxes alone instead of querying k-d trees -- most of a closed chain's cost.

@@ -1,8 +1,10 @@
-"""``Sequencer``: the Drake System that runs the two-agent game (DESIGN section 8).
+"""``Sequencer``: the Drake System that runs the two-agent game (docs/design.md section
+"Robot cell", the game).
 
 It gives each robot its commands in turn and decides, from the robots' statuses and the
 Predictors' outputs, when the observing agent starts its next action -- the timing rule
-of systems.chain_timing, applied online (numpy/pure-python core: systems.sequencer_core).
+of esec_drake.game.timing, applied online (numpy/pure-python core:
+esec_drake.game.sequencer_core).
 """
 from __future__ import annotations
 

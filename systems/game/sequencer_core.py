@@ -1,11 +1,12 @@
-"""The two-agent game's bookkeeping, one update at a time (DESIGN section 8; no Drake here).
+"""The two-agent game's bookkeeping, one update at a time (docs/design.md section
+"Robot cell", the game; no Drake here).
 
 Two agents alternate through a sequence of actions: step k is done by ``agents[k % 2]``.
 Step 0 starts at the Sequencer's ``start_time``. The agent of step k+1 (the observer of
 step k) starts it when it has *recognised* step k, and never before its own previous
-action, step k-1, has ended. This is the one timing rule of ``systems.chain_timing``,
+action, step k-1, has ended. This is the one timing rule of ``esec_drake.game.timing``,
 
-    start[k+1] = max(start[k] + trigger[k], end[k-1])        (chain_timing.next_start)
+    start[k+1] = max(start[k] + trigger[k], end[k-1])        (timing.next_start)
 
 read online: at each update (sim time t) the Sequencer records what it sees for the first
 time (a step's end, a step's first prediction) and starts the next step at the first
@@ -15,21 +16,21 @@ step k was recognised:
 * mode "esec" / "sec": the first update at which the Predictor watching step k outputs a
   prediction (``Prediction.action is not None``; ``predicted_at``, the sim time the
   observer acted on it) -- or step k's end, if that came first or it is never predicted
-  (chain_timing clips the trigger to the duration: a prediction after the end is no
+  (timing clips the trigger to the duration: a prediction after the end is no
   prediction);
 * mode "none": step k's end (its robot reports "done" for that step's command).
 
 Because every operand is the sim time of an update at which it was first seen, and the
 frontier step is examined at every update, the update that starts step k+1 is exactly
 ``next_start(start[k], trigger[k], end[k-1])``; ``advance`` computes the start with
-chain_timing's function and checks that.
+timing's function and checks that.
 
 A prediction naming another action than step k's is a recognition error: it is recorded
 and the game goes on with the sequence's next action. A robot status belongs to a step
 only if its ``serial`` equals the serial the Sequencer gave that step's command (step k
 gets serial k + 1); other statuses are stale and ignored. A "failed" status for a running
 step stops the game: the failure is recorded and no further step is started. The game is
-finished when every step has ended (chain_timing.completion_time: the last action *to
+finished when every step has ended (timing.completion_time: the last action *to
 end*, normally the last in order); ``completion_time`` is that end.
 
 Times are the sim times of the Sequencer's updates (its clock is quantised by its update
@@ -118,7 +119,7 @@ class SequencerState(SharedWhenCopied):
         return self.finished or self.failure is not None
 
     def trigger(self, k: int) -> float | None:
-        """When (s after its start) step k was recognised: chain_timing's ``trigger[k]``
+        """When (s after its start) step k was recognised: timing's ``trigger[k]``
         (the prediction moment, or the end when that came first); None while not yet."""
         if self.start[k] is None:
             return None

@@ -1,5 +1,5 @@
 """The timing rule of the two-agent game (the paper's Figure 4 and Table 2): one definition,
-used by the chaining statistics (sequences/chain.py) and by the robot Sequencer.
+used by the chaining statistics (``esec chain``, esec_drake.cli.chain) and by the robot Sequencer.
 
 Two agents alternate through a sequence of actions: agent 1 performs actions 0, 2, 4,
 agent 2 actions 1, 3. The agent of action k+1 starts it when it has recognised action k

@@ -1,6 +1,6 @@
 """Per-object point clouds and world-frame boxes from a depth + label image pair.
 
-This is the numpy core of :class:`systems.object_perception.ObjectPerception`; it needs no
+This is the numpy core of :class:`esec_drake.perception.object_perception.ObjectPerception`; it needs no
 Diagram and is tested on its own.
 
 Units and frames:

@@ -4,7 +4,7 @@
 exact world-frame axis-aligned box (metres, world frame W, z up) of the union of all its
 geometries: its bodies' proximity (collision) geometries, or, for an object that has none,
 their illustration (visual) ones. No rendering; this is the fast dataset generator and the
-ground truth the camera front-end (:mod:`systems.object_perception`) is measured against.
+ground truth the camera front-end (:mod:`esec_drake.perception.object_perception`) is measured against.
 Both output the same :class:`ObjectObservations`; the oracle's ``clouds`` is None.
 
 Visibility (the ground object is always visible):
@@ -185,7 +185,7 @@ class GeometryOracle(LeafSystem):
         u = K[0, 0] * c_C[:, 0] / z_safe + K[0, 2]
         v = K[1, 1] * c_C[:, 1] / z_safe + K[1, 2]
         # Pixel i covers image coordinates i + VTK_PIXEL_OFFSET -/+ 0.5 (the rendered
-        # convention, see systems.depth_segmentation).
+        # convention, see esec_drake.perception.depth_segmentation).
         lo = VTK_PIXEL_OFFSET - 0.5
         return (in_front & (u >= lo) & (u <= width + lo) & (v >= lo) & (v <= height + lo))
 

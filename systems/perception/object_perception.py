@@ -4,7 +4,7 @@
 ``inf`` = no return) and label image (``ImageLabel16I``, one ``RenderLabel`` per pixel;
 MultibodyPlant labels geometry with its body index) and, per scene object, back-projects its
 pixels into a world-frame point cloud and an axis-aligned box (metres, world frame W, z up).
-The numpy core is :mod:`systems.depth_segmentation`.
+The numpy core is :mod:`esec_drake.perception.depth_segmentation`.
 
 Frames: ``X_WC`` is the pose of the sensor's camera frame C in W (Drake's camera
 convention, +z forward, +x right, +y down): pass the same pose the RgbdSensor was built
@@ -63,7 +63,7 @@ class ObjectPerception(LeafSystem):
             noise: optional depth noise (Gaussian sigma in m, dropout fraction, seed).
             frame_rate: Hz, frame = round(t * frame_rate).
             pixel_offset: image coordinate of a pixel centre minus its index; 0.5 for
-                Drake's RenderEngineVtk (see :mod:`systems.depth_segmentation`).
+                Drake's RenderEngineVtk (see :mod:`esec_drake.perception.depth_segmentation`).
         """
         super().__init__()
         self._names = tuple(str(n) for n in names)

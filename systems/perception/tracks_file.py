@@ -1,6 +1,6 @@
 """Recorded object tracks (``esec-tracks/1``): reading, checking and writing.
 
-A tracks file is JSON (DESIGN.md section 6)::
+A tracks file is JSON::
 
     {"format": "esec-tracks/1", "fps": 30, "units": "m",
      "view": {"right": [1, 0, 0], "forward": [0, 1, 0], "up": [0, 0, 1]},

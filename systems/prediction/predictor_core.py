@@ -1,9 +1,10 @@
-"""Early action prediction from a growing event chain (DESIGN section 5; no Drake here).
+"""Early action prediction from a growing event chain (docs/design.md section
+"Prediction"; no Drake here).
 
 The paper (Materials and Methods, "Action prediction and quantification measure"):
 as the columns of an action's chain arrive one after the other, its first k columns are
 compared with the first k columns of every template of a library (20 per class); per
-class the mean similarity (systems.similarity, the paper's measure) is taken, and the
+class the mean similarity (esec_drake.event_chain.similarity, the paper's measure) is taken, and the
 action is *predicted* at the first column where one class is still high while every other
 class has dropped low:
 

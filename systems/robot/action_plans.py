@@ -27,7 +27,7 @@ from esec_drake.robot.commands import ActionTargets
 from esec_drake.robot.demonstrations import demonstration, learned_dmp
 
 ACTIONS = ("hide", "take_down", "put_on_top", "push", "shake")
-OPEN_APERTURE = 0.15   # m, between the finger pads of the open hand (systems.hand_geometry)
+OPEN_APERTURE = 0.15   # m, between the finger pads of the open hand (esec_drake.robot.hand_geometry)
 PRESHAPE_GAP = 0.018   # m, between each pad and the object's face as the hand comes down
 OBJECT_SIZES = {"block": (0.05, 0.05, 0.05), "box": (0.09, 0.09, 0.065)}
 # How far below an object's top the grasp frame (where the finger pads meet) is held:

@@ -4,9 +4,9 @@ The paper recorded its five robot actions and the two supportive motions (approa
 leave an object) by kinesthetic guidance and encoded each as a DMP. Here a demonstration
 is the path a person would guide the hand (the grasp frame, world metres) along: rest-to-
 rest minimum-jerk moves (overlapping ones blend into one arc, as in the block world's
-human scripts, systems.choreography) separated by holds. Each demonstration starts at the
+human scripts, esec_drake.block_world.choreography) separated by holds. Each demonstration starts at the
 origin; a DMP learned from it is replayed from the hand's actual start to a goal taken
-from the perceived objects (systems.robot_actions).
+from the perceived objects (esec_drake.robot.action_plans).
 
 ``Demonstration.pieces`` records the rest intervals: the replayed path is cut there and
 every piece is timed on its own (a path that stops and turns back, like the shake's

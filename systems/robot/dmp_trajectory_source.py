@@ -1,10 +1,10 @@
 """``DmpTrajectorySource``: one arm's action, from a command to a joint trajectory.
 
 When a command with a new serial arrives, the System plans the whole action at once
-(numpy core: systems.robot_actions): it reads the perceived object boxes, replays the
+(numpy core: esec_drake.robot.action_plans): it reads the perceived object boxes, replays the
 approach, action and leave DMPs (canonical and transformation systems integrated from
 the hand's present pose to goals taken from those boxes), turns every path piece into a
-joint path with Drake IK and times it with toppra (systems.joint_path). The plan, with
+joint path with Drake IK and times it with toppra (esec_drake.robot.joint_path). The plan, with
 the DMP rollouts it came from, is the System's abstract state; the outputs play it back:
 the arm's desired state (for the plant's PD actuators), the hand command (aperture and
 its rate) and a RobotStatus. The whole path has to exist before toppra can

@@ -3,7 +3,7 @@
 Objects move only because a hand moves them. Every (hand, object) pair has a SAP weld
 constraint, declared before the plant is finalized (``declare_grasp_welds``) and kept
 inactive; it holds the object at its grasp pose in the hand (the grasp frame at the
-object's grasp point, systems.robot_actions.grasp_offset). The monitor, called by the
+object's grasp point, esec_drake.robot.action_plans.grasp_offset). The monitor, called by the
 Simulator after every step, switches it on when the fingers have closed on the object
 (the robot's status says it should hold it, the closure has reached ``close_at`` and the
 object's grasp point is within ``tolerance`` of the grasp frame) and off when the

@@ -3,7 +3,7 @@
 Input ``hand_command`` = [aperture (m, the distance between the thumb's pad and the
 fingers' pads), its rate (m/s)]; output ``desired_state`` = the six finger joints'
 desired positions and velocities for the plant's PD actuators: the angles that put the
-pads that far apart at the grasp frame's height (systems.hand_geometry), blending into
+pads that far apart at the grasp frame's height (esec_drake.robot.hand_geometry), blending into
 the open hand above the widest grasp.
 """
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Kinematics of the three-finger hand (models/robot_cell/three_finger_hand.sdf).
 
 The constants below are the single source of the hand's dimensions: the SDF is written
-by hand with the same numbers and tests/test_robot_models.py checks the two against each
+by hand with the same numbers and tests/robot/test_robot_models.py checks the two against each
 other with a Drake plant. Change them together.
 
 Palm frame P (model ``three_finger_hand``, link ``palm``): origin on the arm flange, +z

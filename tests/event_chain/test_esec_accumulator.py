@@ -1,4 +1,4 @@
-"""EsecAccumulator (systems/esec_accumulator.py) in a Diagram, against esec_core offline.
+"""EsecAccumulator (esec_drake.event_chain.esec_accumulator) in a Diagram, against esec_core offline.
 
 Scenario: a hand comes down onto a cube on a table, rests on it for 1 s and leaves.
 """

@@ -1,4 +1,4 @@
-"""Roles, cells and columns of the event chain built by systems/esec_core.py.
+"""Roles, cells and columns of the event chain built by esec_drake.event_chain.esec_core.
 
 The relation frames are written by hand (no geometry): ``frame(k, touching=...)`` is
 frame k at 30 fps with the given pairs touching, every SSR "Ab" and every DSR "S" unless

@@ -1,4 +1,4 @@
-"""Text rendering of an event chain (systems/esec_table.py)."""
+"""Text rendering of an event chain (esec_drake.event_chain.esec_table)."""
 from __future__ import annotations
 
 import pytest

@@ -1,4 +1,4 @@
-"""T/N, SSR and DSR between hand-built boxes (systems/relations_core.py, systems/relations.py).
+"""T/N, SSR and DSR between hand-built boxes (esec_drake.event_chain.relations_core and .relations).
 
 Boxes are ``[xmin, ymin, zmin, xmax, ymax, zmax]`` in metres. Unless a test says otherwise
 the view is the world: x = right, y = forward (away from the camera), z = up.

@@ -1,10 +1,10 @@
-"""The two-agent game's Sequencer (systems/sequencer_core.py, systems/sequencer.py).
+"""The two-agent game's Sequencer (esec_drake.game.sequencer_core and .sequencer).
 
 Fake robots and fake predictors stand in for the robot cell: both read the Sequencer's
 ``windows`` output (when their step started) and the time, so a robot reports "done"
 exactly ``duration`` after its command was issued and a predictor names its action
 ``trigger`` after its step started. Durations and triggers are multiples of the update
-period (0.1 s), so the Sequencer's timeline is chain_timing.schedule's, shifted by the
+period (0.1 s), so the Sequencer's timeline is timing.schedule's, shifted by the
 start time.
 """
 from __future__ import annotations
@@ -151,7 +151,7 @@ def test_predicted_step_starts_at_the_prediction_when_its_agent_is_free(mode):
     assert [s.trigger(k) for k in range(5)] == pytest.approx(trig)
 
 
-def test_observer_waits_for_its_own_previous_action_as_chain_timing_schedules():
+def test_observer_waits_for_its_own_previous_action_as_timing_schedules():
     """d 2.0 3.0 1.0 2.5 2.0, predicted 0.5 0.8 0.4 1.0 0.6 s after each start:
         a0 (left)  0-2.0
         a1 (right) max(0 + 0.5, -)      = 0.5-3.5
@@ -349,7 +349,7 @@ def test_core_advance_by_hand():
 
 
 def test_core_prediction_with_the_end_counts_after_it_does_not():
-    """chain_timing clips a trigger to the duration: a prediction seen at the update that
+    """timing clips a trigger to the duration: a prediction seen at the update that
     sees the end still counts (trigger = duration); one seen later is no prediction."""
     steps = steps_of(("push", "hide", "shake"))
     s = sc.advance(steps, "sec", sc.initial_state(3), 0.5, 0.5, {}, [])
@@ -366,7 +366,7 @@ def test_core_prediction_with_the_end_counts_after_it_does_not():
 
 def test_core_mode_none_ignores_predictions_and_completion_is_the_last_to_end():
     """In mode "none" the prediction source is never asked; a long step 1 outlasting the
-    last step 2 makes the completion step 1's end (chain_timing.completion_time)."""
+    last step 2 makes the completion step 1's end (timing.completion_time)."""
     steps = steps_of(("push", "hide", "shake"))
 
     def no_predictions(k):

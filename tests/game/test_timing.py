@@ -1,4 +1,4 @@
-"""The game's timing rule on hand-worked timelines (systems/chain_timing.py)."""
+"""The game's timing rule on hand-worked timelines (esec_drake.game.timing)."""
 import numpy as np
 import pytest
 

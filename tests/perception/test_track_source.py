@@ -1,4 +1,4 @@
-"""TrackSource replays tracks on its ``observations`` port (systems/track_source.py)."""
+"""TrackSource replays tracks on its ``observations`` port (esec_drake.perception.track_source)."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,4 @@
-"""Reading, checking and writing ``esec-tracks/1`` files (systems/tracks_file.py)."""
+"""Reading, checking and writing ``esec-tracks/1`` files (esec_drake.perception.tracks_file)."""
 from __future__ import annotations
 
 import copy

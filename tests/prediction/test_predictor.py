@@ -1,4 +1,4 @@
-"""Early action prediction (systems/predictor_core.py, systems/predictor.py).
+"""Early action prediction (esec_drake.prediction.predictor_core and .predictor).
 
 Synthetic chains built by hand: three classes share columns 0-1 (the hand touches 1);
 "put" diverges from the others at column 2, "push" and "hide" share column 2 and diverge
@@ -86,7 +86,7 @@ def library(mode="esec", high=90.0, low=70.0, training=TRAINING) -> TemplateLibr
 
 
 def reference_means(lib: TemplateLibrary, esec: Esec, k: int) -> dict[str, float]:
-    """systems.similarity averaged per class, by hand."""
+    """The paper's measure (event_chain.similarity) averaged per class, by hand."""
     sec = lib.mode == "sec"
     a = esec.sec() if sec else esec
     out = {}

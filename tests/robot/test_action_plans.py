@@ -1,4 +1,4 @@
-"""The robot actions' numpy core (systems/robot_actions.py): DMP replays towards new
+"""The robot actions' numpy core (esec_drake.robot.action_plans): DMP replays towards new
 goals, the Cartesian plans of the five actions from perceived boxes, the hand's aperture
 over a plan and the timing of a plan (with a fake IK and the real toppra timing)."""
 import functools

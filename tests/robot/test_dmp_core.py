@@ -1,4 +1,4 @@
-"""Discrete DMPs learned from human-like demonstrations (systems/dmp_core.py).
+"""Discrete DMPs learned from human-like demonstrations (esec_drake.robot.dmp_core).
 
 Two demonstrations, built from minimum-jerk submovements like the block world's hand:
 an arc that lifts, travels and lowers (start != goal), and the shake's hand path, which
@@ -20,7 +20,7 @@ ARC = SubmovementPath((0.0, 0.0, 0.02), (
     Submovement(0.3, 1.3, (0.3, 0.1, 0.0)),      # travel, overlapping lift and lower
     Submovement(1.0, 1.6, (0.0, 0.0, -0.12))))   # lower
 ARC_DURATION = 1.6
-# the shake's strokes and pauses (systems/block_world_actions.shake), ending on landing
+# the shake's strokes and pauses (esec_drake.block_world.actions.shake), ending on landing
 SHAKE = SubmovementPath((0.1, 0.05, 0.0225), (
     Submovement(0.0, 1.3, (0.0, 0.0, 0.06)),
     Submovement(2.1, 3.6, (0.0, 0.0, -0.04)),

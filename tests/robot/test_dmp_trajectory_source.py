@@ -1,4 +1,4 @@
-"""``DmpTrajectorySource`` on the real robot cell's left arm (systems/dmp_trajectory_source.py):
+"""``DmpTrajectorySource`` on the real robot cell's left arm (esec_drake.robot.dmp_trajectory_source):
 a planned action within the arm's velocity limits, a failed plan (an object not seen) and
 an idle source. The cell is built once (config 1); no simulation of the cell."""
 import dataclasses
@@ -59,7 +59,7 @@ def hidden(observations, name):
 
 def check_velocity_limits(plan: RobotPlan, v_max):
     dt = np.diff(plan.times)
-    keep = dt > 0          # (the close phase repeats a time: tests/test_robot_actions.py)
+    keep = dt > 0          # (the close phase repeats a time: tests/robot/test_action_plans.py)
     v = np.diff(plan.q, axis=0)[keep] / dt[keep][:, None]
     ratio = np.abs(v).max(axis=0) / v_max
     assert ratio.max() <= 1.02, ratio

@@ -1,4 +1,4 @@
-"""The grasp monitor (systems/grasp_monitor.py) on a small SAP plant: a table, a 5 cm
+"""The grasp monitor (esec_drake.robot.grasp_monitor) on a small SAP plant: a table, a 5 cm
 block and a "palm" moved in x and z by PD-controlled prismatic joints (desired state
 from a trajectory), with a fake robot source whose RobotStatus follows a schedule."""
 from dataclasses import dataclass

@@ -1,4 +1,4 @@
-"""Finger set-points from an aperture command (systems/hand_controller.py)."""
+"""Finger set-points from an aperture command (esec_drake.robot.hand_controller)."""
 import numpy as np
 import pytest
 

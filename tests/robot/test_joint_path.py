@@ -1,4 +1,4 @@
-"""Hand path -> joint path -> timed trajectory (systems/joint_path.py): toppra timing
+"""Hand path -> joint path -> timed trajectory (esec_drake.robot.joint_path): toppra timing
 within the iiwa14's limits on random smooth paths, and inverse kinematics on the robot
 cell's left arm."""
 import pathlib

@@ -1,5 +1,5 @@
 """The robot-cell models (models/robot_cell): the iiwa14 against the published parameters,
-the three-finger hand against systems/hand_geometry.py, the two directives files (names,
+the three-finger hand against esec_drake.robot.hand_geometry, the two directives files (names,
 home pose, object layout) and a short SAP simulation in which the objects stay put."""
 from __future__ import annotations
 
