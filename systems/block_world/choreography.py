@@ -129,9 +129,6 @@ class Choreography:
             R, p = R_h @ R_ho, p_h + R_h @ p_ho
         return R, p
 
-    def centre(self, name: str, t: float) -> np.ndarray:
-        return self.pose(name, t)[1]
-
     def destroyed(self, name: str, t: float) -> bool:
         return any(name == s.obj and t >= s.t for s in self.splits)
 

@@ -12,7 +12,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from esec_drake.game import sequencer_core
-from esec_drake.game.sequencer_core import SequencerReport, SequencerState, SequenceStep
+from esec_drake.game.sequencer_core import SequencerReport, SequencerState
 from esec_drake.prediction.predictor_core import Prediction
 from esec_drake.robot.commands import RobotCommand, RobotStatus
 
@@ -96,18 +96,6 @@ class Sequencer(LeafSystem):
                                                     self._Update)
 
     # --- accessors -------------------------------------------------------------------
-
-    @property
-    def steps(self) -> tuple[SequenceStep, ...]:
-        return self._steps
-
-    @property
-    def mode(self) -> str:
-        return self._mode
-
-    @property
-    def agents(self) -> tuple[str, str]:
-        return self._agents
 
     def sequencer_state(self, context) -> SequencerState:
         return context.get_abstract_state(self._state).get_value()

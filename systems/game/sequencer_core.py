@@ -118,14 +118,6 @@ class SequencerState(SharedWhenCopied):
         """Nothing more will happen: finished or failed."""
         return self.finished or self.failure is not None
 
-    def trigger(self, k: int) -> float | None:
-        """When (s after its start) step k was recognised: timing's ``trigger[k]``
-        (the prediction moment, or the end when that came first); None while not yet."""
-        if self.start[k] is None:
-            return None
-        moments = [t for t in (self.predicted_at[k], self.end[k]) if t is not None]
-        return min(moments) - self.start[k] if moments else None
-
 
 def _round(t):
     return None if t is None else round(float(t), 6)
@@ -290,14 +282,6 @@ class SequencerReport(SharedWhenCopied):
     @property
     def failure(self) -> Failure | None:
         return self.state.failure
-
-    @property
-    def completion_time(self) -> float | None:
-        return self.state.completion_time
-
-    @property
-    def recognition_errors(self) -> tuple[RecognitionError, ...]:
-        return self.state.recognition_errors
 
     def to_json(self) -> dict:
         s = self.state

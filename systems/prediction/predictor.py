@@ -40,10 +40,6 @@ class Predictor(LeafSystem):
             self._CalcPrediction, prerequisites_of_calc={self.all_state_ticket()})
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / frame_rate, start_time, self._Update)
 
-    @property
-    def library(self) -> TemplateLibrary:
-        return self._library
-
     def predict_state(self, context) -> PredictState:
         return context.get_abstract_state(self._state).get_value()
 

@@ -114,10 +114,6 @@ class Dmp:
     def n_dims(self) -> int:
         return self.weights.shape[1]
 
-    @property
-    def n_basis(self) -> int:
-        return self.weights.shape[0]
-
 
 def forcing(dmp: Dmp, phase) -> np.ndarray:
     """f(x) = sum_i psi_i(x) w_i x / sum_i psi_i(x) for phases of any shape: (..., d)."""

@@ -40,6 +40,15 @@ def steps_of(actions, agents=AGENTS, targets=None) -> tuple[SequenceStep, ...]:
                  for k, action in enumerate(actions))
 
 
+def trigger(s: sc.SequencerState, k: int) -> float | None:
+    """When (s after its start) step k was recognised, by the recorded state: timing's
+    ``trigger[k]`` (the prediction moment, or the end when that came first)."""
+    if s.start[k] is None:
+        return None
+    moments = [t for t in (s.predicted_at[k], s.end[k]) if t is not None]
+    return min(moments) - s.start[k] if moments else None
+
+
 STEPS = steps_of(ACTIONS, AGENTS, {"hide": ActionTargets("box_a", onto="block_1")})
 
 
@@ -148,7 +157,7 @@ def test_predicted_step_starts_at_the_prediction_when_its_agent_is_free(mode):
     np.testing.assert_allclose(s.predicted_at, starts + trig)
     assert s.predicted == ACTIONS and s.recognition_errors == ()
     assert s.completion_time == pytest.approx(T0 + 3.6)
-    assert [s.trigger(k) for k in range(5)] == pytest.approx(trig)
+    assert [trigger(s, k) for k in range(5)] == pytest.approx(trig)
 
 
 def test_observer_waits_for_its_own_previous_action_as_timing_schedules():
@@ -186,7 +195,7 @@ def test_a_step_never_predicted_is_triggered_by_its_end():
     assert s.start[2] == pytest.approx(s.end[1])  # a1 0.6-2.1: a2 starts at 2.1
     starts_rule, _ = schedule(d, [0.6, 1.5, 0.7, 0.6, 0.5])  # trigger = duration
     np.testing.assert_allclose(np.array(s.start) - T0, starts_rule, atol=1e-9)
-    assert s.trigger(1) == pytest.approx(1.5)
+    assert trigger(s, 1) == pytest.approx(1.5)
 
 
 def test_recognition_error_is_recorded_and_the_sequence_goes_on():
@@ -355,13 +364,13 @@ def test_core_prediction_with_the_end_counts_after_it_does_not():
     s = sc.advance(steps, "sec", sc.initial_state(3), 0.5, 0.5, {}, [])
     done = {"left": RobotStatus(1, DONE)}
     with_end = sc.advance(steps, "sec", s, 1.0, 0.5, done, [Prediction("push")])
-    assert with_end.predicted[0] == "push" and with_end.trigger(0) == pytest.approx(0.5)
+    assert with_end.predicted[0] == "push" and trigger(with_end, 0) == pytest.approx(0.5)
     late = sc.advance(steps, "sec", s, 1.0, 0.5, done, [Prediction()])
     assert late.start[1] == 1.0
     after = sc.advance(steps, "sec", late, 1.1, 0.5,
                        {"left": RobotStatus(1, DONE), "right": RobotStatus(2, RUNNING)},
                        [Prediction("push"), Prediction()])
-    assert after.predicted[0] is None and after.trigger(0) == pytest.approx(0.5)
+    assert after.predicted[0] is None and trigger(after, 0) == pytest.approx(0.5)
 
 
 def test_core_mode_none_ignores_predictions_and_completion_is_the_last_to_end():
