@@ -5,7 +5,7 @@
 A camera pays for every rendered geometry in every frame; the box drawn as one mesh
 instead of five plates renders 16 geometries fewer for the cell's four boxes. The
 plates are read from box.sdf's collision elements (unit_box.obj scaled and posed), so
-the shell is exactly what the box collides with; tests/test_robot_models.py checks that
+the shell is exactly what the box collides with; tests/robot/test_robot_models.py checks that
 the committed file is what this script writes.
 """
 from __future__ import annotations
