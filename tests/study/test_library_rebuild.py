@@ -1,0 +1,82 @@
+"""The committed libraries are what ``esec study --build-library`` makes now: the training
+variants simulated with the oracle give the same templates, and calibration the same
+thresholds, as ``libraries/block_world_{esec,sec}.json``.
+
+Two forms, both behind the ``slow`` marker:
+
+- reduced (always, so in CI's ``make test``; about 10 s): the training chains of two
+  classes are simulated and must equal those classes' committed templates, cell for cell;
+  both modes are then calibrated on them plus the committed templates of the other
+  classes (every training chain is a template: 20 of 20 per class) and must give the
+  committed thresholds and calibration outcome;
+- full (opt-in, 1.5 to 2 minutes with 2 jobs): ``ESEC_FULL_LIBRARY=1 .venv/bin/python -m
+  pytest -m slow tests/study/test_library_rebuild.py`` rebuilds both libraries from all
+  classes with the study's own command in a temporary folder and compares every template
+  and threshold with the committed files.
+
+When they fail after a deliberate change of chains (``CHAIN_FORMAT_VERSION`` bumped),
+rebuild the committed libraries with ``esec study --build-library``.
+"""
+import json
+import os
+
+import pytest
+
+from esec_drake.cli.study import TEMPLATES_PER_CLASS, main
+from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths, load_library
+from esec_drake.prediction.predictor_core import MODES, calibrate
+from esec_drake.study.chain_cache import ChainSource
+from esec_drake.study.variants import train_variants
+
+REDUCED_CLASSES = ("take_down", "push")   # two of the shorter actions
+FULL = os.environ.get("ESEC_FULL_LIBRARY", "") not in ("", "0")
+
+
+def committed():
+    return {mode: load_library(DEFAULT_LIBRARY, mode) for mode in MODES}
+
+
+def chain_docs(chains):
+    return [e.to_json() for e in chains]
+
+
+def check_thresholds(built, lib, mode):
+    assert (built.high, built.low, built.gap) == (lib.high, lib.low, lib.gap), mode
+    assert built.meta["calibration"] == lib.meta["calibration"], mode
+
+
+@pytest.mark.slow
+def test_reduced_rebuild_gives_the_committed_templates_and_thresholds(tmp_path):
+    libs = committed()
+    meta = libs["esec"].meta
+    assert meta["train_per_class"] == TEMPLATES_PER_CLASS == meta["templates_per_class"]
+    variants = train_variants(meta["seed"], meta["train_per_class"])
+    assert [variants[0], variants[-1]] == meta["train_variants"]
+    with ChainSource(str(tmp_path), 2) as source:
+        rebuilt = source.chains(list(REDUCED_CLASSES), variants, "oracle", label="training")
+        assert meta["chain_key"] == source.library_key()
+    for name in REDUCED_CLASSES:
+        assert chain_docs(rebuilt[name]) == chain_docs(libs["esec"].templates[name]), name
+    for mode in MODES:
+        lib = libs[mode]
+        training = {name: list(rebuilt[name]) if name in rebuilt else list(lib.templates[name])
+                    for name in lib.classes}
+        built = calibrate(training, mode, TEMPLATES_PER_CLASS, meta["seed"], {})
+        assert built.meta["templates_chosen"] == lib.meta["templates_chosen"], mode
+        check_thresholds(built, lib, mode)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not FULL, reason="the full library rebuild is opt-in: ESEC_FULL_LIBRARY=1")
+def test_full_rebuild_gives_the_committed_libraries(tmp_path):
+    stem = tmp_path / "lib" / "block_world.json"
+    assert main(["--build-library", "--perception", "oracle", "--variants", "1",
+                 "--out", str(tmp_path / "out"), "--library", str(stem), "--jobs", "2"]) == 0
+    for mode, lib in committed().items():
+        built = load_library(str(stem), mode)
+        assert built.classes == lib.classes, mode
+        for name in lib.classes:
+            assert chain_docs(built.templates[name]) == chain_docs(lib.templates[name]), (mode, name)
+        check_thresholds(built, lib, mode)
+        file = json.loads(open(library_paths(str(stem))[mode]).read())
+        assert file["meta"] == json.loads(open(library_paths(DEFAULT_LIBRARY)[mode]).read())["meta"]
