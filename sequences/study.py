@@ -1,9 +1,11 @@
 """The block-world study (the paper's VR study, re-created): how early is an action known?
 
-    python -m sequences.study [--variants 30] [--train 20] [--seed S]
-                              [--perception camera|oracle] [--noise-mm SIGMA] [--dropout F]
-                              [--actions a,b,...] [--jobs 2] [--out DIR]
-                              [--library PATH] [--build-library] [--sweep]
+    esec study [--variants 30] [--train 20] [--seed S]
+               [--perception camera|oracle] [--noise-mm SIGMA] [--dropout F]
+               [--actions a,b,...] [--jobs 2] [--out DIR]
+               [--library PATH] [--build-library] [--sweep]
+
+(also ``python -m sequences.study``).
 
 Every action of ``esec_drake.block_world.actions.ACTIONS`` (or the ``--actions`` given) is
 simulated in ``--variants`` evaluation variants, ids ``seed * 100000 + 0 .. N-1``, and
@@ -52,6 +54,7 @@ import os
 import sys
 import time
 
+from esec_drake.cli.main import prog as command_prog
 from esec_drake.output_files import write_json
 from esec_drake.prediction.library import (
     DEFAULT_LIBRARY,
@@ -79,7 +82,7 @@ class StudyInputError(Exception):
 
 
 def parse_args(argv):
-    p = argparse.ArgumentParser(prog="python -m sequences.study",
+    p = argparse.ArgumentParser(prog=command_prog("study"),
                                 description=__doc__.split("\n\n")[0])
     p.add_argument("--variants", type=int, default=30,
                    help="evaluation variants per action (ids seed*100000 + 0..N-1; default 30)")
