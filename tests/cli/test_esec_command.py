@@ -45,12 +45,7 @@ def test_unknown_or_no_subcommand_is_exit_2(capsys, argv):
         assert "usage: esec" in err
 
 
-STUDY_PROG = pytest.mark.xfail(reason="sequences/study.py still sets its own prog; "
-                               "prog=command_prog('study') makes it esec study")
-
-
-@pytest.mark.parametrize("name", [pytest.param(name, marks=STUDY_PROG) if name == "study" else name
-                                  for name in dispatcher.SUBCOMMANDS])
+@pytest.mark.parametrize("name", list(dispatcher.SUBCOMMANDS))
 def test_subcommand_usage_names_esec(capsys, name):
     with pytest.raises(SystemExit) as exit_info:
         dispatcher.main([name, "--help"])
