@@ -1,7 +1,6 @@
 """``Relations``: the Drake System that turns object observations into relation frames."""
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
@@ -34,9 +33,7 @@ class Relations(LeafSystem):
         super().__init__()
         self._rotation = view.rotation()
         self._params = params
-        n = len(names)
-        proto_obs = ObjectObservations(0.0, 0, tuple(names), tuple(kinds), np.full((n, 6), np.nan),
-                                       np.zeros(n, bool), np.zeros(n, bool))
+        proto_obs = ObjectObservations.nothing_seen(names, kinds)
         self.DeclareAbstractInputPort("observations", AbstractValue.Make(proto_obs))
         proto = relation_frame(proto_obs, (), self._rotation, params)
         self._history = self.DeclareAbstractState(AbstractValue.Make(()))

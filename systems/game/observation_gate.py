@@ -28,10 +28,6 @@ from pydrake.systems.framework import LeafSystem
 from esec_drake.perception.observations import HAND, ObjectObservations
 
 
-def _empty_observations() -> ObjectObservations:
-    return ObjectObservations(0.0, 0, (), (), np.zeros((0, 6)), np.zeros(0, bool), np.zeros(0, bool))
-
-
 def open_at(window, t: float) -> bool:
     """Whether ``t`` lies in ``window`` = (start, end); None start: not started; None
     end: still going."""
@@ -82,10 +78,10 @@ class ObservationGate(LeafSystem):
             raise ValueError("ObservationGate: give rows and names together, one name per row")
         self._rows = None if rows is None else tuple(int(r) for r in rows)
         self._names = None if names is None else tuple(names)
-        self.DeclareAbstractInputPort("observations", AbstractValue.Make(_empty_observations()))
+        self.DeclareAbstractInputPort("observations", AbstractValue.Make(ObjectObservations.nothing_seen()))
         self.DeclareAbstractInputPort("windows", AbstractValue.Make(()))
         self.DeclareAbstractOutputPort("observations",
-                                       lambda: AbstractValue.Make(_empty_observations()),
+                                       lambda: AbstractValue.Make(ObjectObservations.nothing_seen()),
                                        self._CalcObservations)
 
     def _CalcObservations(self, context, output):

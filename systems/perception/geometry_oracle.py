@@ -148,15 +148,9 @@ class GeometryOracle(LeafSystem):
         # sees the shape change, the scene knows it. Unconnected: none.
         self._destroyed_port = self.DeclareVectorInputPort("destroyed", len(self._names))
         self.DeclareAbstractOutputPort(
-            "observations", lambda: AbstractValue.Make(self._EmptyObservations()),
+            "observations",
+            lambda: AbstractValue.Make(ObjectObservations.nothing_seen(self._names, self._kinds)),
             self._CalcObservations)
-
-    def _EmptyObservations(self) -> ObjectObservations:
-        n = len(self._names)
-        return ObjectObservations(
-            t=0.0, frame=0, names=self._names, kinds=self._kinds,
-            boxes=np.full((n, 6), np.nan), visible=np.zeros(n, dtype=bool),
-            destroyed=np.zeros(n, dtype=bool), clouds=None)
 
     def _CalcBoxes(self, query_object) -> np.ndarray:
         n = len(self._names)

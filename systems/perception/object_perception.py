@@ -90,15 +90,9 @@ class ObjectPerception(LeafSystem):
         # sees the shape change, the scene knows it. Unconnected: none.
         self._destroyed_port = self.DeclareVectorInputPort("destroyed", len(self._names))
         self.DeclareAbstractOutputPort(
-            "observations", lambda: AbstractValue.Make(self._EmptyObservations()),
+            "observations", lambda: AbstractValue.Make(ObjectObservations.nothing_seen(
+                self._names, self._kinds, tuple(np.empty((0, 3)) for _ in self._names))),
             self._CalcObservations)
-
-    def _EmptyObservations(self) -> ObjectObservations:
-        n = len(self._names)
-        return ObjectObservations(
-            t=0.0, frame=0, names=self._names, kinds=self._kinds,
-            boxes=np.full((n, 6), np.nan), visible=np.zeros(n, dtype=bool),
-            destroyed=np.zeros(n, dtype=bool), clouds=tuple(np.empty((0, 3)) for _ in range(n)))
 
     def _Destroyed(self, context) -> np.ndarray:
         if not self._destroyed_port.HasValue(context):

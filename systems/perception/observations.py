@@ -60,3 +60,10 @@ class ObjectObservations(SharedWhenCopied):
 
     def index(self, name: str) -> int:
         return self.names.index(name)
+
+    @staticmethod
+    def nothing_seen(names=(), kinds=(), clouds=None) -> "ObjectObservations":
+        """Frame 0 at t = 0 with no object visible: the model value of a port."""
+        n = len(names)
+        return ObjectObservations(0.0, 0, tuple(names), tuple(kinds), np.full((n, 6), np.nan),
+                                  np.zeros(n, bool), np.zeros(n, bool), clouds)

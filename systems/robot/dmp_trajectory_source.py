@@ -104,9 +104,8 @@ class DmpTrajectorySource(LeafSystem):
         self._acc = robot_model.GetAccelerationUpperLimits()
         q_home = np.asarray(q_home, float)
         self.DeclareAbstractInputPort("command", AbstractValue.Make(RobotCommand()))
-        self.DeclareAbstractInputPort("observations", AbstractValue.Make(
-            ObjectObservations(0.0, 0, (), (), np.zeros((0, 6)), np.zeros(0, bool),
-                               np.zeros(0, bool))))
+        self.DeclareAbstractInputPort("observations",
+                                      AbstractValue.Make(ObjectObservations.nothing_seen()))
         self.DeclareVectorInputPort("arm_state", 2 * nq)
         self._state = self.DeclareAbstractState(AbstractValue.Make(
             ArmPlayback(0, 0.0, None, q_home, RobotStatus())))
