@@ -58,7 +58,7 @@ SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
 # Where a recording's viewer starts (world frame, metres): in front of the table, to the
 # right of the depth camera and a little higher, looking at the centre of the table top
 # (the world origin; the table is 0.6 m x 0.5 m).
-RECORDING_CAMERA = (0.45, -0.85, 0.55)
+RECORDING_CAMERA = (0.25, -0.55, 0.38)
 RECORDING_TARGET = (0.0, 0.0, 0.0)
 
 
@@ -72,6 +72,9 @@ def frame_scene(meshcat: Meshcat, camera, target) -> None:
     """Point the viewer's camera from ``camera`` at ``target`` (world frame, metres);
     a saved recording (StaticHtml) opens with this view."""
     meshcat.SetCameraPose(np.asarray(camera, dtype=float), np.asarray(target, dtype=float))
+    # the viewer's own grid and axes are not part of the scene
+    meshcat.SetProperty("/Grid", "visible", False)
+    meshcat.SetProperty("/Axes", "visible", False)
 
 
 @dataclass
