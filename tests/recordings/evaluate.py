@@ -1,0 +1,149 @@
+"""Encode every held-out recording and predict it with the default ESEC and SEC libraries.
+
+    .venv/bin/python tests/recordings/evaluate.py OUT_DIR [--json SUMMARY.json]
+
+Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py), encodes
+it with the project's pipeline (``encode_tracks``), predicts its action causally with the
+default template library in ESEC mode (on the chain) and SEC mode (on ``esec.sec()``), and
+prints per action correct / wrong / unknown (with the classes the wrong ones were taken
+for), per pause and per speed, the totals, and a JSON summary (last line, or to --json).
+"""
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+import re
+import sys
+from collections import Counter, defaultdict
+
+from esec_drake.diagrams.esec_pipeline import encode_tracks
+from esec_drake.perception.tracks_file import load_tracks
+from esec_drake.prediction.library import load_library
+from esec_drake.prediction.predictor_core import predict
+
+_NAME = re.compile(r"(?P<action>[a-z_]+)_p(?P<pause>[0-9.]+)_s(?P<speed>[0-9.]+)\.json$")
+MODES = ("esec", "sec")
+
+
+def _label(path: str) -> tuple[str, float | None, float | None]:
+    """(true action, pause, speed) from the file's ``recording`` note or its name."""
+    with open(path) as f:
+        note = json.load(f).get("recording") or {}
+    m = _NAME.search(os.path.basename(path))
+    action = note.get("action") or (m and m.group("action"))
+    if not action:
+        raise ValueError(f"{path}: cannot tell the action (no 'recording' note, name not "
+                         "<action>_p<pause>_s<speed>.json)")
+    pause = note.get("pause", float(m.group("pause")) if m else None)
+    speed = note.get("speed", float(m.group("speed")) if m else None)
+    return action, pause, speed
+
+
+def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
+    """One result per recording: label, chain length, and per mode action/column/t/P."""
+    libraries = libraries or {mode: load_library(None, mode) for mode in MODES}
+    results = []
+    for path in paths:
+        action, pause, speed = _label(path)
+        tracks = load_tracks(path)
+        esec = encode_tracks(tracks)
+        row = {"file": os.path.basename(path), "action": action, "pause": pause,
+               "speed": speed, "columns": len(esec.columns), "tot": esec.tot}
+        for mode in MODES:
+            chain = esec if mode == "esec" else esec.sec()
+            p = predict(libraries[mode], chain)
+            t_after = None if p.t is None else p.t - float(tracks.times[tracks.visible[:, 0].argmax()])
+            row[mode] = {"predicted": p.action, "column": p.column,
+                         "t": p.t, "t_after_hand": t_after,
+                         "outcome": ("unknown" if p.action is None
+                                     else "correct" if p.action == action else "wrong")}
+        results.append(row)
+    return results
+
+
+def summarise(results: list[dict]) -> dict:
+    """Counts per action (with the wrong classes), per pause, per speed and in total."""
+    out: dict = {"recordings": len(results)}
+    for mode in MODES:
+        per_action: dict = defaultdict(lambda: {"correct": 0, "wrong": 0, "unknown": 0,
+                                                "wrong_as": Counter()})
+        by = {"pause": defaultdict(Counter), "speed": defaultdict(Counter)}
+        total = Counter()
+        for r in results:
+            o = r[mode]["outcome"]
+            cell = per_action[r["action"]]
+            cell[o] += 1
+            if o == "wrong":
+                cell["wrong_as"][r[mode]["predicted"]] += 1
+            by["pause"][r["pause"]][o] += 1
+            by["speed"][r["speed"]][o] += 1
+            total[o] += 1
+        out[mode] = {
+            "total": {k: total[k] for k in ("correct", "wrong", "unknown")},
+            "per_action": {a: {**{k: v for k, v in c.items() if k != "wrong_as"},
+                               "wrong_as": dict(c["wrong_as"].most_common())}
+                           for a, c in per_action.items()},
+            "per_pause": {str(k): {o: v[o] for o in ("correct", "wrong", "unknown")}
+                          for k, v in sorted(by["pause"].items(), key=lambda kv: kv[0] or 0)},
+            "per_speed": {str(k): {o: v[o] for o in ("correct", "wrong", "unknown")}
+                          for k, v in sorted(by["speed"].items(), key=lambda kv: kv[0] or 0)},
+        }
+    return out
+
+
+def _wrong_text(wrong_as: dict) -> str:
+    return ", ".join(f"{a} {n}" for a, n in wrong_as.items()) or "-"
+
+
+def table(summary: dict, actions: list[str]) -> str:
+    lines = [f"{'action':<11} | {'ESEC ok/wrong/unk':>17}  {'ESEC wrong as':<34} | "
+             f"{'SEC ok/wrong/unk':>16}  SEC wrong as"]
+    lines.append("-" * len(lines[0]) + "-" * 20)
+    for a in actions:
+        e, s = summary["esec"]["per_action"][a], summary["sec"]["per_action"][a]
+        lines.append(f"{a:<11} | {e['correct']:>5} /{e['wrong']:>4} /{e['unknown']:>4}  "
+                     f"{_wrong_text(e['wrong_as']):<34} | {s['correct']:>4} /{s['wrong']:>4} "
+                     f"/{s['unknown']:>4}  {_wrong_text(s['wrong_as'])}")
+    lines.append("-" * len(lines[1]))
+    te, ts = summary["esec"]["total"], summary["sec"]["total"]
+    lines.append(f"{'total':<11} | {te['correct']:>5} /{te['wrong']:>4} /{te['unknown']:>4}  "
+                 f"{'':<34} | {ts['correct']:>4} /{ts['wrong']:>4} /{ts['unknown']:>4}")
+    for key in ("per_pause", "per_speed"):
+        lines.append("")
+        lines.append(f"{key.replace('per_', 'by '):<11} | ESEC ok/wrong/unk | SEC ok/wrong/unk")
+        for value, e in summary["esec"][key].items():
+            s = summary["sec"][key][value]
+            lines.append(f"{value:<11} | {e['correct']:>5} /{e['wrong']:>4} /{e['unknown']:>4}  "
+                         f" | {s['correct']:>4} /{s['wrong']:>4} /{s['unknown']:>4}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out_dir")
+    parser.add_argument("--json", help="write the summary (and per-file results) here")
+    args = parser.parse_args(argv)
+    paths = sorted(p for p in glob.glob(os.path.join(args.out_dir, "*.json"))
+                   if not p.endswith(".clouds.json"))
+    if not paths:
+        print(f"error: no *.json recordings in {args.out_dir}", file=sys.stderr)
+        return 2
+    results = evaluate(paths)
+    summary = summarise(results)
+    order = [a for a in ("hide", "cut", "chop", "take_down", "put_on_top", "shake", "lay",
+                         "push", "uncover", "stir") if a in summary["esec"]["per_action"]]
+    order += sorted(set(summary["esec"]["per_action"]) - set(order))
+    print(table(summary, order))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"summary": summary, "results": results}, f, indent=1)
+        print(f"\nwrote {args.json}")
+    print()
+    print(json.dumps(summary, separators=(",", ":")))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
