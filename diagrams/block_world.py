@@ -284,7 +284,7 @@ def simulate(world: BlockWorld, record: str | None = None, svg: str | None = Non
         world.visualizer.PublishRecording()
         write_text(record, world.meshcat.StaticHtml())
     acc = world.chain.accumulator
-    return acc.GetOutputPort("esec").Eval(acc.GetMyContextFromRoot(simulator.get_context()))
+    return acc.final_esec(acc.GetMyContextFromRoot(simulator.get_context()))
 
 
 def write_diagram_svg(diagram, path: str) -> str:

@@ -128,4 +128,4 @@ def encode_tracks(tracks: Tracks, params: RelationParams = RelationParams()) -> 
     # Drake runs a periodic update that falls on the end time only when it steps past it.
     simulator.AdvanceTo(float(tracks.times[-1]) + 0.5 / tracks.fps)
     context = chain.accumulator.GetMyContextFromRoot(simulator.get_context())
-    return chain.accumulator.GetOutputPort("esec").Eval(context)
+    return chain.accumulator.final_esec(context)

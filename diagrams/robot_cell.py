@@ -474,7 +474,7 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
     else:
         reason = ""
     acc = cell.chain.accumulator
-    esec = acc.GetOutputPort("esec").Eval(acc.GetMyContextFromRoot(root))
+    esec = acc.final_esec(acc.GetMyContextFromRoot(root))
     prediction = None
     if cell.predictor is not None:
         prediction = cell.predictor.GetOutputPort("prediction").Eval(

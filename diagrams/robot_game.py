@@ -180,6 +180,6 @@ def simulate_game(sequence: SequenceScenario, record: str | None = None,
     wall = time.perf_counter() - start
     save_recording(game.visualizer, meshcat, record)
     report = game.sequencer.GetOutputPort("report").Eval(sequencer_context)
-    esecs = [c.accumulator.GetOutputPort("esec").Eval(c.accumulator.GetMyContextFromRoot(root))
+    esecs = [c.accumulator.final_esec(c.accumulator.GetMyContextFromRoot(root))
              for c in game.chains]
     return GameRun(sequence, report, game.monitor.fault, root.get_time(), wall, esecs)

@@ -22,8 +22,10 @@ class EsecAccumulator(LeafSystem):
         - esec
 
     Input ``relations`` (RelationFrame); output ``esec`` (Esec, the chain so far, with
-    ``tot`` = the hand's time in view so far). The ``ChainState`` is abstract state,
-    advanced by a periodic update at ``frame_rate`` Hz from
+    ``tot`` = the hand's time in view so far: its columns are the ones no later change
+    can join, see esec_core). ``final_esec`` is the chain at the end of an observation,
+    with the changes still waiting for a column put into columns. The ``ChainState`` is
+    abstract state, advanced by a periodic update at ``frame_rate`` Hz from
     ``start_time``; a frame is processed once.
     """
 
@@ -46,6 +48,11 @@ class EsecAccumulator(LeafSystem):
     def chain_state(self, context) -> esec_core.ChainState:
         return context.get_abstract_state(self._chain).get_value()[0]
 
+    def final_esec(self, context) -> Esec:
+        """The whole chain once the observation has ended (``context`` is this
+        System's)."""
+        return esec_core.to_esec(self.chain_state(context), flush=True, params=self._params)
+
     def _Step(self, context, state):
         chain, last_frame = context.get_abstract_state(self._chain).get_value()
         frame = self.get_input_port(0).Eval(context)
@@ -55,4 +62,4 @@ class EsecAccumulator(LeafSystem):
             (esec_core.step(chain, frame, self._params), frame.frame))
 
     def _CalcEsec(self, context, output):
-        output.set_value(esec_core.to_esec(self.chain_state(context), final=True))
+        output.set_value(esec_core.to_esec(self.chain_state(context)))

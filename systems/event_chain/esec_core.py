@@ -1,6 +1,7 @@
 """Building an ESEC from relation frames, causally, one frame at a time (no Drake here).
 
-Roles (docs/design.md section "Roles"), decided on touch events that persisted ``min_duration``:
+Roles (docs/design.md section "Roles"), decided on touch events that persisted
+``flicker_time``:
 
 * H is the hand, G the ground (given by the objects' kinds).
 * 1 is the first object the hand touches.
@@ -10,14 +11,30 @@ Roles (docs/design.md section "Roles"), decided on touch events that persisted `
 
 A role's rows read U before the role exists. A pair with a destroyed object reads X, a
 pair with an object that was seen but is not visible now reads A (all three sub-rows).
-The chain exists while the hand is seen: frames without the hand leave it unchanged.
+The chain exists while the hand is seen: frames without the hand change no cell (their
+time still passes, so changes seen before are put into columns).
 
-Columns: the 30 cells are computed every frame. A new column is made when the cells
-differ from the last column *and* none has changed for ``min_duration``; a change that
-does not persist that long is flicker and is dropped, and changes closer together than
-that merge into one column. A column is stamped with the earliest onset among the cells
-it changes (when each took the value it keeps), so it is known at least
-``min_duration`` after its ``t``; one that brings a new role, up to twice that.
+Columns (docs/design.md section "Event chain columns"): the paper makes a new column
+whenever a relation changes. The 30 cells are computed every frame and each is
+debounced on its own: a new value that reverts within ``flicker_time`` is flicker and is
+dropped; one that persists is a change, dated at its onset (the first frame with the
+new value). Changes whose onsets lie within ``merge_window`` of the earliest one share a
+column, stamped with that earliest onset; a later change makes the next column. Nothing
+waits for the whole table to be quiet, so a grasp and the lift 0.1 s after it are two
+columns, and a motion during which some DSR cell keeps changing hides no event.
+
+The DSR looks back one ``dsr_window``: a motion that stops is seen to have stopped a
+window late. A DSR cell that goes from a moving value (MT, FMT, GC, MA) to a still one
+(HT, S) is therefore dated ``dsr_window`` before it was seen, but never before that
+cell's previous change: the stop belongs with the event that ended the motion (a touch,
+a release), not a column of its own. A motion that starts is seen as soon as it has
+covered the stable distance, which is when the touching changes it causes are seen too,
+so those changes are dated as seen. A column is made once no change can be dated into
+it any more: ``merge_window + flicker_time + dsr_window`` after its first onset.
+
+A new role is confirmed ``flicker_time`` after its touch began; the cells since then are
+recomputed with it, from the state the chain had at that touch, so the columns after the
+touch keep their own onsets.
 """
 from __future__ import annotations
 
@@ -33,6 +50,37 @@ from esec_drake.port_values import SharedWhenCopied
 _ROLE_INDEX = {r: i for i, r in enumerate(ROLES)}
 _PAIR_ROLES = tuple((_ROLE_INDEX[p.split(",")[0]], _ROLE_INDEX[p.split(",")[1]]) for p in PAIRS)
 _EPS = 1e-9
+_N = len(PAIRS)
+_CELLS = 3 * _N
+_DSR = range(2 * _N, 3 * _N)  # the DSR cells' indices in the 30-cell state
+# A DSR cell that leaves a moving value for a still one saw the motion stop a window ago.
+_MOVING = frozenset(("MT", "FMT", "GC", "MA"))
+_STILL = frozenset(("HT", "S"))
+
+
+@dataclass(frozen=True)
+class CellTracks(SharedWhenCopied):
+    """The per-cell debouncing and the changes not yet in a column (immutable).
+
+    ``value`` is each cell's confirmed value (None before the first frame), ``candidate``
+    a differing raw value not yet confirmed and ``candidate_since`` its onset (t, frame);
+    ``last_change`` is the (t, frame) onset of each cell's last confirmed change.
+    ``pending`` holds confirmed changes (t, frame, cell, value) not yet in a column,
+    sorted by onset; ``last_cells`` are the cells with every change of a closed group
+    (the last column's, and DSR changes waiting for the next column) and ``closed`` the
+    latest onset a closed group has taken (later changes go to later columns). ``frames`` are
+    the (t, frame) of the recent frames, to date a DSR stop a window back.
+    """
+
+    value: tuple = (None,) * _CELLS
+    candidate: tuple = (None,) * _CELLS
+    candidate_since: tuple = (None,) * _CELLS
+    last_change: tuple = (None,) * _CELLS
+    pending: tuple = ()
+    columns: tuple[EsecColumn, ...] = ()
+    last_cells: tuple | None = None
+    closed: float = -np.inf
+    frames: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -42,11 +90,10 @@ class ChainState(SharedWhenCopied):
     ``touch`` is the debounced touching matrix used for roles; ``touch_raw`` /
     ``touch_since`` / ``touch_since_frame`` time a raw change until it is confirmed.
     ``roles`` holds the object index of H, 1, 2, 3, G (None while unassigned).
-    ``raw`` is the current 30-cell state (T/N rows, then SSR, then DSR) and ``since``
-    the (t, frame) at which each cell took its value.
-    ``recent`` keeps the relation frames since the oldest touch change not yet confirmed
-    (about the last ``min_duration``): a role is confirmed that long after its touch, and
-    the cells since then are recomputed with it.
+    ``cells`` is the columns' debouncing (``CellTracks``). ``recent`` keeps, for the frames
+    since the oldest touch change not yet confirmed, each relation frame with the
+    ``CellTracks`` from before it: a role is confirmed ``flicker_time`` after its touch,
+    and the cells since then are recomputed with it.
     """
 
     names: tuple[str, ...]
@@ -57,12 +104,14 @@ class ChainState(SharedWhenCopied):
     touch_raw: np.ndarray
     touch_since: np.ndarray
     touch_since_frame: np.ndarray
-    columns: tuple[EsecColumn, ...] = ()
-    raw: tuple | None = None
-    since: tuple = ()
+    cells: CellTracks = CellTracks()
     hand_first: float | None = None
     hand_last: float | None = None
     recent: tuple = ()
+
+    @property
+    def columns(self) -> tuple[EsecColumn, ...]:
+        return self.cells.columns
 
 
 def initial_state(names, kinds) -> ChainState:
@@ -80,8 +129,8 @@ def initial_state(names, kinds) -> ChainState:
                       np.full((n, n), np.nan), np.zeros((n, n), dtype=int))
 
 
-def _debounce_touch(state: ChainState, frame: RelationFrame, min_duration: float):
-    """Confirm raw touch changes that persisted ``min_duration``.
+def _debounce_touch(state: ChainState, frame: RelationFrame, flicker_time: float):
+    """Confirm raw touch changes that persisted ``flicker_time``.
 
     Returns the new (touch, touch_raw, touch_since, touch_since_frame) and the confirmed
     events as (onset t, onset frame, i, j, now touching), oldest first. Pairs with an
@@ -93,7 +142,7 @@ def _debounce_touch(state: ChainState, frame: RelationFrame, min_duration: float
     since = np.where(changed, frame.t, state.touch_since)
     since_frame = np.where(changed, frame.frame, state.touch_since_frame)
     differs = raw != state.touch
-    confirm = differs & (frame.t - since >= min_duration - _EPS)
+    confirm = differs & (frame.t - since >= flicker_time - _EPS)
     events = sorted((float(since[a, b]), int(since_frame[a, b]), int(a), int(b), bool(raw[a, b]))
                     for a, b in zip(*np.nonzero(np.triu(confirm, 1))))
     touch = np.where(confirm, raw, state.touch)
@@ -141,14 +190,105 @@ def column_cells(frame: RelationFrame, roles, seen) -> tuple:
     return tuple(tn + ssr + dsr)
 
 
-def _track_cells(raw, since, cells, frame):
-    """Update the cells and the onset of each one's value with one frame."""
-    if raw is None:
-        return cells, tuple((frame.t, frame.frame) for _ in cells)
-    if cells == raw:
-        return raw, since
-    return cells, tuple(s if c == r else (frame.t, frame.frame)
-                        for c, r, s in zip(cells, raw, since))
+def _frame_at_or_after(frames: tuple, t: float) -> tuple:
+    """The first recent (t, frame) at or after ``t`` (the newest one if none is)."""
+    for entry in frames:
+        if entry[0] >= t - _EPS:
+            return entry
+    return frames[-1]
+
+
+def _confirmed_onset(tracks: CellTracks, i: int, old, new, onset: tuple, last_change: list,
+                     since: list, params: RelationParams) -> tuple:
+    """The (t, frame) a confirmed change of cell ``i`` from ``old`` to ``new``, first seen
+    at ``onset``, is dated at. A DSR stop is dated a window back (see the module
+    docstring), but not before the cell's own last change, nor before the last change
+    (or pending change) of the same pair's touching, which decides whether the pair reads
+    HT or S at all, nor into a column already made."""
+    if i not in _DSR or old not in _MOVING or new not in _STILL:
+        return onset
+    touching = i - 2 * _N  # the T/N cell of the same pair (processed before the DSR cells)
+    floor = [tracks.closed + _EPS, onset[0] - params.dsr_window]
+    floor += [x[0] for x in (last_change[i], last_change[touching], since[touching])
+              if x is not None]
+    return _frame_at_or_after(tracks.frames, max(floor))
+
+
+def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
+                    params: RelationParams) -> CellTracks:
+    """One frame of per-cell debouncing: new confirmed changes go to ``pending``."""
+    now = (frame.t, frame.frame)
+    if tracks.value[0] is None:  # the first frame: every cell starts here
+        pending = tuple((frame.t, frame.frame, i, c) for i, c in enumerate(cells))
+        return replace(tracks, value=cells, last_change=(now,) * _CELLS, pending=pending)
+    if cells == tracks.value and not any(c is not None for c in tracks.candidate):
+        return tracks
+    value, candidate = list(tracks.value), list(tracks.candidate)
+    since, last_change = list(tracks.candidate_since), list(tracks.last_change)
+    # the T/N cells come first, so a DSR cell below sees its pair's touching of this frame
+    confirmed = []
+    for i, c in enumerate(cells):
+        if c == value[i]:
+            candidate[i] = since[i] = None
+            continue
+        if c != candidate[i]:
+            candidate[i], since[i] = c, now
+        # A cell leaving U comes into being (its role was just given, its object first
+        # seen): not a flicker to wait out.
+        if value[i] == "U" or frame.t - since[i][0] >= params.flicker_time - _EPS:
+            onset = _confirmed_onset(tracks, i, value[i], c, since[i], last_change, since,
+                                     params)
+            confirmed.append((onset[0], onset[1], i, c))
+            value[i], last_change[i] = c, onset
+            candidate[i] = since[i] = None
+    pending = tracks.pending
+    if confirmed:
+        pending = tuple(sorted(pending + tuple(confirmed), key=lambda e: (e[0], e[2])))
+    return replace(tracks, value=tuple(value), candidate=tuple(candidate),
+                   candidate_since=tuple(since), last_change=tuple(last_change),
+                   pending=pending)
+
+
+def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
+                   flush: bool = False) -> CellTracks:
+    """Close the groups of changes no later change can be dated into any more (all of
+    them: ``flush``). A group is the changes within ``merge_window`` of its first
+    column-making change (a T/N or SSR change; any change with ``dsr_makes_columns``),
+    with the DSR changes dated before it; it makes a column if it changes a
+    column-making cell, otherwise its DSR changes wait for the next column."""
+    delay = params.merge_window + params.flicker_time + params.dsr_window
+    makes = _CELLS if params.dsr_makes_columns else 2 * _N
+    pending, columns, cells = tracks.pending, tracks.columns, tracks.last_cells
+    closed = tracks.closed
+    while True:
+        first = next((e[0] for e in pending if e[2] < makes), None)
+        if first is None or not (flush or t - first >= delay - _EPS):
+            break
+        group = [e for e in pending if e[0] <= first + params.merge_window + _EPS]
+        pending = pending[len(group):]
+        cells = list(cells) if cells is not None else [None] * _CELLS
+        for _, _, i, value in group:
+            cells[i] = value
+        cells = tuple(cells)
+        closed = max(closed, group[-1][0])
+        made = [e for e in group if e[2] < makes
+                and (not columns or cells[e[2]] != columns[-1].cells[e[2]])]
+        if not made:
+            continue  # a change and its undoing, both within the window
+        t0, f0 = min((e[0], e[1]) for e in made)
+        columns = columns + (EsecColumn(t0, int(f0), cells[:_N], cells[_N:2 * _N],
+                                        cells[2 * _N:]),)
+    if pending is tracks.pending:
+        return tracks
+    return replace(tracks, pending=pending, columns=columns, last_cells=cells, closed=closed)
+
+
+def _advance_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
+                   params: RelationParams) -> CellTracks:
+    horizon = frame.t - (params.dsr_window + params.flicker_time + params.merge_window) - 0.1
+    frames = tuple(f for f in tracks.frames if f[0] >= horizon) + ((frame.t, frame.frame),)
+    tracks = _debounce_cells(replace(tracks, frames=frames), cells, frame, params)
+    return _close_columns(tracks, frame.t, params)
 
 
 def step(state: ChainState, frame: RelationFrame, params: RelationParams) -> ChainState:
@@ -157,54 +297,49 @@ def step(state: ChainState, frame: RelationFrame, params: RelationParams) -> Cha
         raise ValueError(f"frame objects {frame.names} differ from {state.names}")
     h = state.roles[_ROLE_INDEX["H"]]
     if not frame.visible[h]:
-        return state
+        cells = _close_columns(state.cells, frame.t, params)
+        return state if cells is state.cells else replace(state, cells=cells)
     seen = state.seen | frame.visible
     touch, touch_raw, touch_since, since_frame, events = _debounce_touch(
-        state, frame, params.min_duration)
+        state, frame, params.flicker_time)
     roles = list(state.roles)
     role_onsets: list = []
     _assign_roles(state, events, roles, role_onsets)
     roles = tuple(roles)
 
     # Keep the frames back to the oldest touch change pending or confirmed now: confirmation
-    # comes on the first frame at least min_duration after the onset, which can be later
-    # than that (a frame period not dividing min_duration, e.g. 25 fps), and the replay
+    # comes on the first frame at least flicker_time after the onset, which can be later
+    # than that (a frame period not dividing flicker_time, e.g. 25 fps), and the replay
     # below must reach back to the onset itself.
     onsets = [e[0] for e in events] + [float(s) for s in touch_since[np.isfinite(touch_since)]]
     keep_from = min(onsets, default=frame.t)
-    recent = tuple(f for f in state.recent if f.t >= keep_from - _EPS) + (frame,)
-    raw, since = state.raw, state.since
+    recent = [entry for entry in state.recent if entry[0].t >= keep_from - _EPS]
+    tracks, replayed = state.cells, [frame]
     if role_onsets:
-        # Replay the frames since the new role's touch began, as if known from then on.
+        # Recompute the cells since the new role's touch began, as if known from then on.
         onset = min(role_onsets)[0]
-        replayed = [f for f in recent if f.t >= onset - _EPS]
-    else:
-        replayed = [frame]
+        first = next((k for k, (f, _) in enumerate(recent) if f.t >= onset - _EPS), len(recent))
+        if first < len(recent):
+            tracks = recent[first][1]
+            replayed = [f for f, _ in recent[first:]] + [frame]
+            recent = recent[:first]
     for past in replayed:
-        raw, since = _track_cells(raw, since, column_cells(past, roles, seen), past)
-
-    columns = state.columns
-    last = _cells_of(columns[-1]) if columns else None
-    if raw != last and frame.t - max(t for t, _ in since) >= params.min_duration - _EPS:
-        changed = [s for i, s in enumerate(since) if last is None or raw[i] != last[i]]
-        t0, f0 = min(changed)
-        n = len(PAIRS)
-        columns = columns + (EsecColumn(t0, int(f0), raw[:n], raw[n:2 * n], raw[2 * n:]),)
+        recent.append((past, tracks))
+        tracks = _advance_cells(tracks, column_cells(past, roles, seen), past, params)
     return replace(state, roles=roles, seen=seen, touch=touch, touch_raw=touch_raw,
-                   touch_since=touch_since, touch_since_frame=since_frame, columns=columns,
-                   raw=raw, since=since,
+                   touch_since=touch_since, touch_since_frame=since_frame, cells=tracks,
                    hand_first=frame.t if state.hand_first is None else state.hand_first,
-                   hand_last=frame.t, recent=recent)
+                   hand_last=frame.t, recent=tuple(recent))
 
 
-def _cells_of(column: EsecColumn) -> tuple:
-    return column.tn + column.ssr + column.dsr
-
-
-def to_esec(state: ChainState, final: bool = False) -> Esec:
-    """The chain so far; ``final`` adds ``tot`` (hand's first to last appearance)."""
+def to_esec(state: ChainState, flush: bool = False, params: RelationParams | None = None) -> Esec:
+    """The chain so far, with ``tot`` = the hand's time in view so far. ``flush`` also
+    puts the changes still waiting for their column into columns: the end of an
+    observation (no later change can join them)."""
     roles = {r: (None if idx is None else state.names[idx]) for r, idx in zip(ROLES, state.roles)}
-    tot = None
-    if final and state.hand_first is not None:
-        tot = state.hand_last - state.hand_first
-    return Esec(roles, state.columns, tot)
+    tot = None if state.hand_first is None else state.hand_last - state.hand_first
+    columns = state.columns
+    if flush:
+        columns = _close_columns(state.cells, np.inf, params or RelationParams(),
+                                 flush=True).columns
+    return Esec(roles, columns, tot)

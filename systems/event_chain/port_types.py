@@ -46,7 +46,8 @@ class EsecColumn(SharedWhenCopied):
     """One event column: the full state of all 30 cells (no blanks).
 
     ``t`` (seconds) and ``frame`` are the onset of the change that created the column; the
-    accumulator confirms a column ``min_duration`` after it (flicker suppression).
+    accumulator makes the column once no later change can be dated into it
+    (``esec_core``: merge window, flicker time and DSR window after ``t``).
     """
 
     t: float
@@ -54,6 +55,11 @@ class EsecColumn(SharedWhenCopied):
     tn: tuple[str, ...]
     ssr: tuple[str, ...]
     dsr: tuple[str, ...]
+
+    @property
+    def cells(self) -> tuple[str, ...]:
+        """All 30 cells: the T/N rows, then SSR, then DSR."""
+        return self.tn + self.ssr + self.dsr
 
 
 @dataclass(frozen=True)

@@ -26,14 +26,15 @@ COUNT = 105  # 3.5 s
 TOUCH = range(30, 60)  # frames in which the hand rests on the cube (1 s)
 
 
-def encode_frames(frames, params: RelationParams = PARAMS) -> Esec:
+def encode_frames(frames, params: RelationParams = PARAMS, flush: bool = True) -> Esec:
     """The chain of a sequence of relation frames, offline: esec_core.step once per frame
-    from the first frame's objects, then the final chain (what EsecAccumulator does)."""
+    from the first frame's objects (what EsecAccumulator does), then the chain at the end
+    of the observation (``flush``) or so far."""
     frames = list(frames)
     state = esec_core.initial_state(frames[0].names, frames[0].kinds)
     for f in frames:
         state = esec_core.step(state, f, params)
-    return esec_core.to_esec(state, final=True)
+    return esec_core.to_esec(state, flush=flush, params=params)
 
 
 def scenario_tracks():
@@ -94,7 +95,8 @@ def simulate(builder, accumulator, end):
     simulator.Initialize()
     simulator.AdvanceTo(end)
     context = accumulator.GetMyContextFromRoot(simulator.get_context())
-    return accumulator.GetOutputPort("esec").Eval(context), accumulator.chain_state(context)
+    return accumulator.final_esec(context), accumulator.chain_state(context), \
+        accumulator.GetOutputPort("esec").Eval(context)
 
 
 def counting_step(monkeypatch):
@@ -119,9 +121,10 @@ def test_the_offline_chain_of_the_scenario(frames):
     assert esec.roles == {"H": "hand", "1": "cube", "2": None, "3": None, "G": "table"}
     assert [c.tn[0] for c in esec.columns][:2] == ["U", "T"]
     assert esec.columns[-1].tn[0] == "N"
-    # The touch (frame 30) merges with the hand coming near the table just before it.
+    # The touch is a column of its own, at its onset: the boxes come within the touch
+    # tolerance (1 cm) a frame or two before the hand rests on the cube.
     touch = [c for c in esec.columns if c.tn[0] == "T"][0]
-    assert 30 - 15 < touch.frame <= 30 and touch.t == pytest.approx(touch.frame / FPS)
+    assert 27 < touch.frame <= 30 and touch.t == pytest.approx(touch.frame / FPS)
     assert esec.tot == pytest.approx((COUNT - 1) / FPS)
 
 
@@ -133,7 +136,7 @@ def test_tracks_relations_accumulator_matches_encode_frames(tracks, frames, monk
     accumulator = builder.AddSystem(EsecAccumulator(NAMES, KINDS, PARAMS, FPS))
     builder.Connect(source.get_output_port(), relations.get_input_port(0))
     builder.Connect(relations.GetOutputPort("relations"), accumulator.get_input_port(0))
-    esec, _ = simulate(builder, accumulator, END)
+    esec, _, _ = simulate(builder, accumulator, END)
     assert log == list(range(COUNT))  # every frame once, in order
     assert isinstance(esec, Esec)
     assert esec == encode_frames(frames, PARAMS)
@@ -145,7 +148,7 @@ def test_scripted_frames_match_encode_frames(frames, monkeypatch):
     source = builder.AddSystem(FrameSource(frames))
     accumulator = builder.AddSystem(EsecAccumulator(NAMES, KINDS, PARAMS, FPS))
     builder.Connect(source.get_output_port(), accumulator.get_input_port(0))
-    esec, state = simulate(builder, accumulator, END)
+    esec, state, _ = simulate(builder, accumulator, END)
     assert log == list(range(COUNT))
     assert esec == encode_frames(frames, PARAMS)
     assert state.hand_last == pytest.approx((COUNT - 1) / FPS)
@@ -157,21 +160,21 @@ def test_updates_faster_than_the_frames_process_each_frame_once(frames, monkeypa
     source = builder.AddSystem(FrameSource(frames))
     accumulator = builder.AddSystem(EsecAccumulator(NAMES, KINDS, PARAMS, 3 * FPS))
     builder.Connect(source.get_output_port(), accumulator.get_input_port(0))
-    esec, _ = simulate(builder, accumulator, END)
+    esec, _, _ = simulate(builder, accumulator, END)
     assert log == list(range(COUNT))  # three updates per frame, one step per frame
     assert esec == encode_frames(frames, PARAMS)
 
 
-@pytest.mark.parametrize("last", [10, 44, 45, 70])
+@pytest.mark.parametrize("last", [10, 35, 36, 70])
 def test_the_output_is_the_chain_so_far(frames, last):
     builder = DiagramBuilder()
     source = builder.AddSystem(FrameSource(frames))
     accumulator = builder.AddSystem(EsecAccumulator(NAMES, KINDS, PARAMS, FPS))
     builder.Connect(source.get_output_port(), accumulator.get_input_port(0))
-    esec, _ = simulate(builder, accumulator, (last + 0.5) / FPS)
-    assert esec == encode_frames(frames[:last + 1], PARAMS)
+    _, _, esec = simulate(builder, accumulator, (last + 0.5) / FPS)
+    assert esec == encode_frames(frames[:last + 1], PARAMS, flush=False)
     assert esec.tot == pytest.approx(last / FPS)
-    assert esec.roles["1"] == (None if last < 45 else "cube")  # confirmed at frame 45
+    assert esec.roles["1"] == (None if last < 36 else "cube")  # confirmed at frame 36
 
 
 def test_ports():

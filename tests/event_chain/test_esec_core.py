@@ -2,7 +2,9 @@
 
 The relation frames are written by hand (no geometry): ``frame(k, touching=...)`` is
 frame k at 30 fps with the given pairs touching, every SSR "Ab" and every DSR "S" unless
-overridden. min_duration is 0.5 s = 15 frames.
+overridden. With the default parameters a change must persist 6 frames (flicker_time
+0.2 s), changes within 2 frames (merge_window 0.07 s) share a column, a DSR stop is dated
+10 frames back (dsr_window) and a column is made 19 frames after its first change.
 """
 from __future__ import annotations
 
@@ -17,7 +19,8 @@ from esec_drake.event_chain.relation_params import RelationParams
 
 FPS = 30.0
 PARAMS = RelationParams()
-assert PARAMS.min_duration == 0.5
+assert (PARAMS.flicker_time, PARAMS.merge_window, PARAMS.dsr_window) == (0.2, 0.07, 10 / 30)
+DELAY = 19  # frames from a column's first change to the column (0.07 + 0.2 + 1/3 s)
 NAMES = ("hand", "table", "cube", "box", "lid", "ball")
 KINDS = ("hand", "ground", "object", "object", "object", "object")
 ROW = {p: i for i, p in enumerate(PAIRS)}  # "H,1" -> 0, ... "3,G" -> 9
@@ -59,7 +62,7 @@ def encode_frames(frames, params: RelationParams = PARAMS) -> Esec:
     state = esec_core.initial_state(frames[0].names, frames[0].kinds)
     for f in frames:
         state = esec_core.step(state, f, params)
-    return esec_core.to_esec(state, final=True)
+    return esec_core.to_esec(state, flush=True, params=params)
 
 
 def encode(make, count) -> Esec:
@@ -122,10 +125,10 @@ def test_role_1_is_the_first_object_the_hand_touches():
     assert esec.roles == {"H": "hand", "1": "cube", "2": None, "3": None, "G": "table"}
 
 
-def test_a_hand_touch_shorter_than_min_duration_assigns_nothing():
+def test_a_hand_touch_shorter_than_flicker_time_assigns_nothing():
     def make(k):
         t = set(ON_TABLE)
-        if 20 <= k < 30:  # 10 frames, 1/3 s
+        if 20 <= k < 25:  # 5 frames, 1/6 s
             t.add(("hand", "box"))
         if 60 <= k < 90:
             t.add(("hand", "cube"))
@@ -152,7 +155,7 @@ def test_role_2_starts_touching_1_put_on_top():
 def test_role_2_stops_touching_1_take_down():
     esec = encode(take_down, 150)
     assert esec.roles == {"H": "hand", "1": "cube", "2": "box", "3": None, "G": "table"}
-    c = at(esec, 60)  # back-dated to the lift, not the confirmation at frame 75
+    c = at(esec, 60)  # back-dated to the lift, not the confirmation at frame 66
     assert c.t == pytest.approx(2.0)
     assert [cell(c, p)[0] for p in ("H,1", "H,2", "1,2", "1,G", "2,G")] == ["T", "N", "N", "N", "T"]
     # Before the cube left the box, the box had no role: its rows were U.
@@ -249,8 +252,7 @@ def test_roles_are_named_in_to_esec():
     esec = esec_core.to_esec(state)
     assert list(esec.roles) == list(ROLES)
     assert esec.roles == {"H": "hand", "1": "cube", "2": "box", "3": None, "G": "table"}
-    assert esec.tot is None
-    assert esec_core.to_esec(state, final=True).tot == pytest.approx(149 / 30)
+    assert esec.tot == pytest.approx(149 / 30)  # the hand's time in view so far
 
 
 def test_initial_state_needs_one_hand_and_one_ground():
@@ -335,13 +337,13 @@ def test_cells_read_X_once_a_role_object_is_destroyed():
 # ---------------------------------------------------------------------------- columns
 
 
-def test_first_column_when_the_hand_first_appears_after_min_duration():
+def test_first_column_at_the_hands_first_frame():
     def make(k):
         return frame(k, ON_TABLE, hidden=("hand",) if k < 20 else ())
 
-    state = run(make(k) for k in range(35))
-    assert state.columns == ()  # the hand seen from 20/30 s to 34/30 s: not 0.5 s yet
-    state = esec_core.step(state, make(35), PARAMS)
+    state = run(make(k) for k in range(20 + DELAY))
+    assert state.columns == ()  # no later change could yet join the first column
+    state = esec_core.step(state, make(20 + DELAY), PARAMS)
     assert len(state.columns) == 1
     c = state.columns[0]
     assert (c.t, c.frame) == (pytest.approx(20 / 30), 20)
@@ -351,7 +353,7 @@ def test_first_column_when_the_hand_first_appears_after_min_duration():
 def test_frames_without_the_hand_are_skipped():
     state = run(put_on_top(k) for k in range(40))
     f = frame(40, {("hand", "cube"), ("cube", "box")}, hidden=("hand",))
-    assert esec_core.step(state, f, PARAMS) is state
+    assert esec_core.step(state, f, PARAMS).cells.value == state.cells.value
 
     def gappy(k):
         # The hand is away during 2-3 s and again after 5 s; while it is away the cube
@@ -368,6 +370,16 @@ def test_frames_without_the_hand_are_skipped():
     assert esec.tot == pytest.approx(149 / 30)
 
 
+def test_time_passes_while_the_hand_is_away():
+    """A change seen before the hand left is put into its column while the hand is away."""
+    def make(k):
+        return frame(k, ON_TABLE | ({("hand", "table")} if k >= 30 else set()),
+                     hidden=("hand",) if k >= 40 else ())
+
+    state = run(make(k) for k in range(30 + DELAY + 1))
+    assert [c.frame for c in state.columns] == [0, 30]
+
+
 def test_tot_is_the_hands_last_minus_first_visible_time():
     def make(k):
         return frame(k, ON_TABLE, hidden=("hand",) if k < 10 or k > 100 else ())
@@ -375,99 +387,194 @@ def test_tot_is_the_hands_last_minus_first_visible_time():
     assert encode(make, 130).tot == pytest.approx((100 - 10) / 30)
 
 
-def test_a_persisting_change_makes_a_column_min_duration_later():
+def test_a_persisting_change_makes_a_column_stamped_at_its_onset():
     def make(k):
-        return frame(k, ON_TABLE, dsr={("hand", "table"): "GC"} if k >= 30 else None)
+        return frame(k, ON_TABLE, ssr={("hand", "table"): "To"} if k >= 30 else None)
 
-    state = run(make(k) for k in range(45))
-    assert len(state.columns) == 1  # the change is 14 frames old
-    state = esec_core.step(state, make(45), PARAMS)
+    state = run(make(k) for k in range(30 + DELAY))
+    assert len(state.columns) == 1
+    state = esec_core.step(state, make(30 + DELAY), PARAMS)
     assert len(state.columns) == 2
     c = state.columns[1]
     assert (c.t, c.frame) == (pytest.approx(1.0), 30)
-    assert cell(c, "H,G") == ("N", "Ab", "GC")
+    assert cell(c, "H,G") == ("N", "To", "S")
 
 
-def test_any_cell_change_makes_a_column():
+def test_touching_and_static_changes_make_columns_dynamic_ones_alone_do_not():
     for change in ({"touching": ON_TABLE | {("hand", "table")}},
-                   {"touching": ON_TABLE, "ssr": {("hand", "table"): "To"}},
-                   {"touching": ON_TABLE, "dsr": {("hand", "table"): "MA"}}):
+                   {"touching": ON_TABLE, "ssr": {("hand", "table"): "To"}}):
         esec = encode(lambda k: frame(k, **change) if k >= 30 else frame(k, ON_TABLE), 60)
         assert [c.frame for c in esec.columns] == [0, 30]
+    moving = {"touching": ON_TABLE, "dsr": {("hand", "table"): "MA"}}
+    frames = [frame(k, **moving) if k >= 30 else frame(k, ON_TABLE) for k in range(60)]
+    assert [c.frame for c in encode_frames(frames).columns] == [0]
+    every = RelationParams(dsr_makes_columns=True)
+    assert [c.frame for c in encode_frames(frames, every).columns] == [0, 30]
 
 
-def test_a_flicker_shorter_than_min_duration_makes_no_column():
+def test_a_dynamic_change_waits_for_the_next_column():
+    def make(k):
+        dsr = {("hand", "table"): "GC"} if k >= 30 else None  # the hand comes down ...
+        ssr = {("hand", "table"): "To"} if k >= 60 else None  # ... and lands
+        return frame(k, ON_TABLE, ssr=ssr, dsr=dsr)
+
+    esec = encode(make, 120)
+    assert [c.frame for c in esec.columns] == [0, 60]
+    assert cell(esec.columns[1], "H,G") == ("N", "To", "GC")
+    assert esec.columns[1].t == pytest.approx(2.0)
+
+
+def test_a_flicker_shorter_than_flicker_time_makes_no_column():
     def make(k):
         t = set(ON_TABLE)
-        if 30 <= k < 40:
-            t.add(("hand", "table"))  # T/N flicker, 1/3 s
-        ssr = {("hand", "table"): "To"} if 60 <= k < 74 else None  # 14 frames
-        dsr = {("hand", "table"): "GC"} if 90 <= k < 92 else None
-        return frame(k, t, ssr=ssr, dsr=dsr)
+        if 30 <= k < 35:
+            t.add(("hand", "table"))  # T/N flicker, 5 frames
+        ssr = {("hand", "table"): "To"} if 60 <= k < 65 else None
+        return frame(k, t, ssr=ssr)
 
     esec = encode(make, 150)
     assert [c.frame for c in esec.columns] == [0]
+    # ... and a value still there flicker_time after its onset is a change
+    esec = encode(lambda k: frame(k, ON_TABLE | ({("hand", "table")} if 30 <= k < 37
+                                                  else set())), 150)
+    assert [c.frame for c in esec.columns] == [0, 30, 37]
 
 
-def test_changes_closer_than_min_duration_merge_into_one_column():
+def test_changes_within_the_merge_window_share_a_column():
+    def make(lag):
+        def f(k):
+            t = ON_TABLE | ({("hand", "table")} if k >= 30 else set())
+            ssr = {("hand", "table"): "To"} if k >= 30 + lag else None
+            return frame(k, t, ssr=ssr)
+        return f
+
+    esec = encode(make(2), 90)  # 2 frames apart: one column, at the first onset
+    assert [c.frame for c in esec.columns] == [0, 30]
+    assert cell(esec.columns[1], "H,G")[0] == "T"
+    esec = encode(make(3), 90)  # 0.1 s apart: two
+    assert [c.frame for c in esec.columns] == [0, 30, 33]
+
+
+@pytest.mark.parametrize("pause", [0.1, 0.2, 0.4, 0.7, 1.0, 2.0])
+def test_grasp_then_lift_gives_the_same_columns_whatever_the_pause(pause):
+    """The hand touches the cube, then after ``pause`` lifts it off the table: two events,
+    two columns, in that order, for quick and slow demonstrators alike."""
+    lift = 30 + round(pause * FPS)
+
     def make(k):
-        ssr = {("hand", "table"): "To"} if k >= 39 else None  # 0.3 s after the dsr
-        dsr = {("hand", "table"): "GC"} if k >= 30 else None
-        return frame(k, ON_TABLE, ssr=ssr, dsr=dsr)
+        t = set(ON_TABLE)
+        if k >= 30:
+            t.add(("hand", "cube"))
+        if k >= lift:
+            t.discard(("cube", "table"))
+        return frame(k, t)
 
-    state = run(make(k) for k in range(53))
-    assert len(state.columns) == 1  # the later change is not yet 0.5 s old
+    esec = encode(make, lift + 60)
+    assert [c.frame for c in esec.columns] == [0, 30, lift]
+    tn = [(c.tn[ROW["H,1"]], c.tn[ROW["1,G"]]) for c in esec.columns]
+    assert tn == [("U", "U"), ("T", "T"), ("T", "N")]
+
+
+@pytest.mark.parametrize("pause", [0.1, 0.2, 0.4, 0.7, 1.0, 2.0])
+def test_release_then_leave_gives_the_same_columns_whatever_the_pause(pause):
+    """The hand lets go of the cube on the box, then after ``pause`` moves more than the
+    near distance away (SSR O): two columns."""
+    leave = 120 + round(pause * FPS)
+
+    def make(k):
+        f = put_on_top(k)
+        if k >= leave:
+            return frame(k, _pairs(f), ssr={("hand", "cube"): "O"})
+        return f
+
+    esec = encode(make, leave + 60)
+    assert [c.frame for c in esec.columns] == [0, 30, 60, 90, 120, leave]
+    assert [c.ssr[ROW["H,1"]] for c in esec.columns][-2:] == ["Ab", "O"]
+    assert [c.tn[ROW["H,1"]] for c in esec.columns][-2:] == ["N", "N"]
+
+
+def test_a_short_touch_before_hiding_gives_T_then_A():
+    """A cover held by the hand touches the block (role 2) 0.3 s before the block
+    disappears under it: the chain shows the touch, then the block absent."""
+    def make(k):
+        t = ON_TABLE | {("hand", "lid")}
+        if k >= 60:
+            t.add(("lid", "cube"))
+        return frame(k, t, hidden=("cube",) if k >= 69 else ())
+
+    esec = encode(make, 120)
+    assert esec.roles["2"] == "cube"
+    assert [c.frame for c in esec.columns] == [0, 60, 69]
+    assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", "T", "A"]
+
+
+def test_a_dynamic_stop_is_dated_a_window_back():
+    """The hand lands on the table at frame 30 and stops: the DSR sees it halt 10 frames
+    later, and the column of the touch reads HT."""
+    def make(k):
+        t = ON_TABLE | ({("hand", "table")} if k >= 30 else set())
+        if k < 30:
+            dsr = {("hand", "table"): "GC"}
+        else:
+            dsr = {("hand", "table"): "FMT" if k < 40 else "HT"}
+        return frame(k, t, dsr=dsr)
+
     esec = encode(make, 90)
     assert [c.frame for c in esec.columns] == [0, 30]
-    assert cell(esec.columns[1], "H,G") == ("N", "To", "GC")
-    assert esec.columns[1].t == pytest.approx(1.0)
+    assert cell(esec.columns[1], "H,G") == ("T", "Ab", "HT")
 
 
-def test_changes_further_apart_make_two_columns():
+def test_a_dynamic_stop_is_never_dated_before_its_pairs_touch():
+    """A lid coming down slowly reads HT a window after it rests on the table; the stop
+    is not dated before the touch that made it an HT at all."""
     def make(k):
-        ssr = {("hand", "table"): "To"} if k >= 46 else None
-        dsr = {("hand", "table"): "GC"} if k >= 30 else None
-        return frame(k, ON_TABLE, ssr=ssr, dsr=dsr)
+        t = ON_TABLE | {("hand", "cube")}
+        if k >= 30:
+            t.add(("hand", "table"))
+        dsr = {("hand", "table"): "GC" if k < 33 else "HT"}
+        ssr = {("hand", "cube"): "Ar"} if k >= 25 else None
+        return frame(k, t, dsr=dsr, ssr=ssr)
 
     esec = encode(make, 90)
-    assert [c.frame for c in esec.columns] == [0, 30, 46]
-    assert cell(esec.columns[1], "H,G") == ("N", "Ab", "GC")
-    assert cell(esec.columns[2], "H,G") == ("N", "To", "GC")
-
-
-def test_a_column_is_stamped_with_the_earliest_onset_of_the_cells_it_changes():
-    def make(k):
-        # ssr flickers at 25..28 and is back before the dsr changes for good at 30;
-        # the T/N changes at 36. The dsr goes S -> GC (30) -> MA (33): it took the value
-        # it keeps at 33.
-        ssr = {("hand", "table"): "To"} if 25 <= k < 29 else None
-        dsr = {("hand", "table"): "GC" if k < 33 else "MA"} if k >= 30 else None
-        t = ON_TABLE | ({("hand", "table")} if k >= 36 else set())
-        return frame(k, t, ssr=ssr, dsr=dsr)
-
-    esec = encode(make, 90)
-    assert [c.frame for c in esec.columns] == [0, 33]
-    assert esec.columns[1].t == pytest.approx(33 / 30)
-    assert cell(esec.columns[1], "H,G") == ("T", "Ab", "MA")
+    assert [c.frame for c in esec.columns] == [0, 25, 30]
+    assert cell(esec.columns[1], "H,G")[2] == "GC"
+    assert cell(esec.columns[2], "H,G") == ("T", "Ab", "HT")
 
 
 def test_a_role_is_back_dated_to_its_touch_onset():
     def make(k):
         return frame(k, ON_TABLE | ({("hand", "cube")} if k >= 30 else set()))
 
-    state = run(make(k) for k in range(45))  # confirmed at frame 45 = 1.5 s
-    assert len(state.columns) == 1 and state.roles[1] is None
-    state = esec_core.step(state, make(45), PARAMS)
+    state = run(make(k) for k in range(36))  # confirmed at frame 36 = 1.2 s
+    assert state.roles[1] is None
+    state = esec_core.step(state, make(36), PARAMS)
     assert esec_core.to_esec(state).roles["1"] == "cube"
-    assert len(state.columns) == 2  # known at 1.5 s, but stamped with the onset
-    c = state.columns[1]
+    esec = esec_core.to_esec(run(make(k) for k in range(30 + DELAY + 1)))
+    c = esec.columns[1]  # known at 1.2 s, but stamped with the onset
     assert (c.t, c.frame) == (pytest.approx(1.0), 30)
     assert cell(c, "H,1") == ("T", "Ab", "S") and cell(c, "1,G") == ("T", "Ab", "S")
 
 
+def test_confirming_a_role_keeps_the_events_that_follow_it():
+    """The cube is lifted 4 frames after the grasp, before the grasp's role is confirmed:
+    the grasp and the lift stay two columns."""
+    def make(k):
+        t = set(ON_TABLE)
+        if k >= 30:
+            t.add(("hand", "cube"))
+        if k >= 34:
+            t.discard(("cube", "table"))
+        return frame(k, t)
+
+    esec = encode(make, 90)
+    assert esec.roles["1"] == "cube"
+    assert [c.frame for c in esec.columns] == [0, 30, 34]
+    assert [c.tn[ROW["1,G"]] for c in esec.columns] == ["U", "T", "N"]
+
+
 @pytest.mark.parametrize("fps", [25.0, 24.0, 29.97])
-def test_a_role_is_back_dated_at_frame_rates_not_dividing_min_duration(fps):
-    """At 25 fps the touch is confirmed 13 frames (0.52 s) after its onset."""
+def test_a_role_is_back_dated_at_frame_rates_not_dividing_flicker_time(fps):
+    """At 24 fps the touch is confirmed 5 frames (0.208 s) after its onset."""
     onset = int(fps)
 
     def make(k):
@@ -477,6 +584,17 @@ def test_a_role_is_back_dated_at_frame_rates_not_dividing_min_duration(fps):
     assert esec.roles["1"] == "cube"
     assert [c.frame for c in esec.columns] == [0, onset]
     assert esec.columns[1].t == pytest.approx(onset / fps)
+
+
+def test_the_live_chain_is_a_prefix_of_the_final_one():
+    state = esec_core.initial_state(NAMES, KINDS)
+    seen = []
+    for k in range(160):
+        state = esec_core.step(state, put_on_top(k), PARAMS)
+        seen.append(esec_core.to_esec(state).columns)
+    final = esec_core.to_esec(state, flush=True).columns
+    for columns in seen:
+        assert final[:len(columns)] == columns
 
 
 def test_put_on_top_chain():
@@ -506,10 +624,11 @@ def test_sec_keeps_only_the_columns_where_tn_changes():
         return frame(k, t, ssr=ssr, dsr=dsr)
 
     esec = encode(make, 150)
-    assert [c.frame for c in esec.columns] == [0, 30, 60, 90, 120]
+    assert [c.frame for c in esec.columns] == [0, 30, 90, 120]  # DSR alone: no column
+    assert cell(esec.columns[2], "H,1")[2] == "MT"
     sec = esec.sec()
     assert [c.frame for c in sec.columns] == [0, 30, 120]
-    assert sec.columns == (esec.columns[0], esec.columns[1], esec.columns[4])
+    assert sec.columns == (esec.columns[0], esec.columns[1], esec.columns[3])
     assert sec.roles == esec.roles and sec.tot == esec.tot
 
 
