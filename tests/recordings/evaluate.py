@@ -1,12 +1,17 @@
 """Encode every held-out recording and predict it with the default ESEC and SEC libraries.
 
-    .venv/bin/python tests/recordings/evaluate.py OUT_DIR [--json SUMMARY.json]
+    .venv/bin/python tests/recordings/evaluate.py OUT_DIR [--json SUMMARY.json] [--commit REV]
 
 Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py), encodes
 it with the project's pipeline (``encode_tracks``), predicts its action causally with the
 default template library in ESEC mode (on the chain) and SEC mode (on ``esec.sec()``), and
 prints per action correct / wrong / unknown (with the classes the wrong ones were taken
 for), per pause and per speed, the totals, and a JSON summary (last line, or to --json).
+
+The code evaluated is whatever ``esec_drake`` imports (the checkout's working tree, with
+any uncommitted edits). ``--commit REV`` evaluates a committed revision instead: it is
+extracted with ``git archive`` into a temporary folder (the checkout is not touched) and
+this script re-runs itself with ``esec_drake`` imported from there.
 """
 from __future__ import annotations
 
@@ -15,9 +20,13 @@ import glob
 import json
 import os
 import re
+import shutil
+import subprocess
 import sys
+import tempfile
 from collections import Counter, defaultdict
 
+import esec_drake
 from esec_drake.diagrams.esec_pipeline import encode_tracks
 from esec_drake.perception.tracks_file import load_tracks
 from esec_drake.prediction.library import load_library
@@ -120,11 +129,65 @@ def table(summary: dict, actions: list[str]) -> str:
     return "\n".join(lines)
 
 
+# The import package's folders (pyproject's package-dir): esec_drake is systems/.
+_SUBPACKAGES = {"diagrams": "diagrams", "cli": "sequences", "libraries": "libraries",
+                "models": "models", "reference": "reference"}
+
+
+def code_description() -> str:
+    """Where esec_drake comes from, and its git revision (with uncommitted edits or not)."""
+    root = os.path.dirname(os.path.realpath(os.path.dirname(esec_drake.__file__)))
+    try:
+        rev = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], check=True,
+                             capture_output=True, text=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--", "systems",
+                                "diagrams", "libraries"], check=True, capture_output=True,
+                               text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return f"{root} (not a git checkout)"
+    return f"{root} at {rev}" + (" with uncommitted edits" if dirty else "")
+
+
+def _run_at_commit(rev: str, argv: list[str]) -> int:
+    """Extract ``rev`` of the checkout esec_drake comes from and re-run there."""
+    checkout = os.path.dirname(os.path.realpath(os.path.dirname(esec_drake.__file__)))
+    rev = subprocess.run(["git", "-C", checkout, "rev-parse", "--short", rev], check=True,
+                         capture_output=True, text=True).stdout.strip()
+    tmp = tempfile.mkdtemp(prefix="esec_at_")
+    try:
+        tree = os.path.join(tmp, "tree")
+        os.makedirs(tree)
+        archive = subprocess.run(["git", "-C", checkout, "archive", rev], check=True,
+                                 capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", tree], input=archive, check=True)
+        for sub, folder in _SUBPACKAGES.items():
+            os.symlink(os.path.join(tree, folder), os.path.join(tree, "systems", sub))
+        os.makedirs(os.path.join(tmp, "path"))
+        os.symlink(os.path.join(tree, "systems"), os.path.join(tmp, "path", "esec_drake"))
+        env = dict(os.environ, PYTHONPATH=os.path.join(tmp, "path"))
+        print(f"code: {checkout} at commit {rev} (extracted to {tree})", flush=True)
+        return subprocess.run([sys.executable, os.path.abspath(__file__), *argv, "--quiet-code"],
+                              env=env, cwd=tmp).returncode
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out_dir")
     parser.add_argument("--json", help="write the summary (and per-file results) here")
+    parser.add_argument("--commit", help="evaluate this committed revision of the checkout "
+                        "instead of the working tree")
+    parser.add_argument("--quiet-code", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.commit:
+        rest = [os.path.abspath(args.out_dir)]
+        if args.json:
+            rest += ["--json", os.path.abspath(args.json)]
+        return _run_at_commit(args.commit, rest)
+    if not args.quiet_code:
+        print(f"code: {code_description()}")
     paths = sorted(p for p in glob.glob(os.path.join(args.out_dir, "*.json"))
                    if not p.endswith(".clouds.json"))
     if not paths:
