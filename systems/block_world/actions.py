@@ -17,6 +17,7 @@ from esec_drake.block_world.choreography import (
     Split,
     Submovement,
     SubmovementPath,
+    min_jerk,
 )
 from esec_drake.perception.observations import GROUND, HAND, OBJECT
 
@@ -154,54 +155,72 @@ def hide(variant: int = 0, timing: HideTiming = HideTiming()) -> BlockWorldActio
 
 PURPLE, ORANGE, GREY, BROWN = (0.55, 0.3, 0.75, 1), (0.95, 0.55, 0.15, 1), (0.55, 0.55, 0.6, 1), (0.6, 0.4, 0.25, 1)
 APPROACH_FROM = np.array([-0.30, -0.10, 0.34])  # where the hand comes from, off view
-LEAVE = np.array([-0.40, 0.0, 0.24])           # and where it goes, diagonally up and away
-LEAVE_SECONDS = 3.0
+REACH_SECONDS = 3.0                             # nominal, from APPROACH_FROM
+LEAVE = np.array([-0.40, 0.0, 0.24])            # and where it goes, diagonally up and away
+LEAVE_SECONDS = 3.5                             # nominal
+GRASP_PAUSE = 1.0    # s, nominal: the hand at rest on the object while the fingers close
+RELEASE_PAUSE = 1.0  # s, nominal: ... and while they open
+PHASE_PAUSE = 0.4    # s, nominal: a stop between two phases (the blade on the bread, then sawing)
 
 
 class HandScript:
     """The hand's motion written phase by phase: a time cursor, submovements, grasps.
 
-    Seconds are nominal; a variant's ``speed`` divides them. ``move`` starts at the
-    cursor (or ``start`` seconds, nominal, before it: overlapping submovements blend into
-    one motion) and moves the cursor to its end; ``hold`` waits, grasping or releasing an
-    object halfway through (the fingers close / open).
+    ``move`` seconds are nominal, divided by the current phase's speed (``phase``); a
+    move starts at the cursor (or ``overlap`` nominal seconds before it: overlapping
+    submovements blend into one motion, or ``at`` a given time) and moves the cursor to
+    its end; ``hold`` waits (seconds, not scaled), grasping or releasing an object
+    halfway through (the fingers close / open).
     """
 
-    def __init__(self, start, speed: float):
+    def __init__(self, start, v: "Variation"):
         self.start = np.asarray(start, dtype=float)
         self.pos = self.start.copy()
-        self.speed = speed
+        self.v = v
+        self.speed = 1.0
         self.t = 0.0
         self.moves, self.turns, self.grasps = [], [], []
         self._held = None
 
-    def move(self, delta, seconds: float, overlap: float = 0.0):
-        t0 = max(0.0, self.t - overlap / self.speed)
-        t1 = t0 + seconds / self.speed
+    def phase(self, label: str) -> float:
+        """Start phase ``label``: its speed is the variant's (returned)."""
+        self.speed = self.v.phase_speed(label)
+        return self.speed
+
+    def _span(self, seconds, overlap, at):
+        t0 = at if at is not None else max(0.0, self.t - overlap / self.speed)
+        return t0, t0 + seconds / self.speed
+
+    def move(self, delta, seconds: float, overlap: float = 0.0, at: float | None = None):
+        t0, t1 = self._span(seconds, overlap, at)
         self.moves.append(Submovement(t0, t1, tuple(float(d) for d in delta)))
         self.pos = self.pos + np.asarray(delta, dtype=float)
         self.t = max(self.t, t1)
         return t0, t1
 
-    def move_to(self, target, seconds: float, overlap: float = 0.0):
-        return self.move(np.asarray(target, dtype=float) - self.pos, seconds, overlap)
+    def move_to(self, target, seconds: float, overlap: float = 0.0, at: float | None = None):
+        return self.move(np.asarray(target, dtype=float) - self.pos, seconds, overlap, at)
 
-    def turn(self, rotation_vector, seconds: float, overlap: float = 0.0):
+    def turn(self, rotation_vector, seconds: float, overlap: float = 0.0, at: float | None = None):
         """Turn the hand (and what it holds) about its centre while the cursor runs."""
-        t0 = max(0.0, self.t - overlap / self.speed)
-        t1 = t0 + seconds / self.speed
+        t0, t1 = self._span(seconds, overlap, at)
         self.turns.append(Submovement(t0, t1, tuple(float(r) for r in rotation_vector)))
         self.t = max(self.t, t1)
+        return t0, t1
 
-    def hold(self, seconds: float, grasp: str | None = None, release: str | None = None):
-        mid = self.t + 0.5 * seconds / self.speed
+    def hold(self, label: str, nominal: float, grasp: str | None = None,
+             release: str | None = None) -> float:
+        """A pause of the variant's (``nominal`` seconds in the nominal demonstration)."""
+        seconds = self.v.pause(label, nominal)
+        mid = self.t + 0.5 * seconds
         if grasp:
             self._held = (grasp, mid)
         if release:
             obj, t_grasp = self._held
             self.grasps.append(Grasp(obj, t_grasp, mid))
             self._held = None
-        self.t += seconds / self.speed
+        self.t += seconds
+        return seconds
 
     def choreography(self, objects, rest: dict, splits=()) -> Choreography:
         paths = {"hand": SubmovementPath(tuple(self.start), tuple(self.moves))}
@@ -238,6 +257,25 @@ class Variation:
             out.append((SceneObject(f"distractor_{k + 1}", OBJECT, size, BLUE), centre))
         return out
 
+    # the style of the performance: the nominal one for every variant, at its speed
+    def phase_speed(self, label: str) -> float:
+        return self.speed
+
+    def pause(self, label: str, nominal: float) -> float:
+        return nominal / self.speed
+
+    def uniform(self, lo: float, hi: float, nominal: float) -> float:
+        return nominal
+
+    def choice(self, options, nominal):
+        return nominal
+
+    def strokes(self, nominal: int) -> int:
+        return nominal
+
+    def approach(self) -> np.ndarray:
+        return APPROACH_FROM.copy()
+
 
 def _mirrored(chor: Choreography, side: float) -> Choreography:
     """The same demonstration mirrored left-right (x -> -x) when the hand comes from the right."""
@@ -253,6 +291,9 @@ def _mirrored(chor: Choreography, side: float) -> Choreography:
                         chor.end, {k: move(p, axial) for k, p in chor.turns.items()}, chor.splits)
 
 
+SIDE, TOP = "side", "top"   # how the hand grips: beside the object's -x face, or on its top
+
+
 def _side_grasp(obj_centre, obj_size, hand_bottom: float):
     """Hand centre beside the -x face of an object, its bottom ``hand_bottom`` above the
     table, its front face flush with the object's: the front camera then sees the two
@@ -260,6 +301,14 @@ def _side_grasp(obj_centre, obj_size, hand_bottom: float):
     hx, hy, hz = (0.5 * s for s in HAND_SIZE)
     return np.array([obj_centre[0] - 0.5 * obj_size[0] - hx,
                      obj_centre[1] - 0.5 * obj_size[1] + hy, hand_bottom + hz])
+
+
+def _top_grasp(obj_centre, obj_size):
+    """Hand centre on the object's top, centred left-right, its front face flush with the
+    object's (as the side grip's)."""
+    hx, hy, hz = (0.5 * s for s in HAND_SIZE)
+    return np.array([obj_centre[0], obj_centre[1] - 0.5 * obj_size[1] + hy,
+                     obj_centre[2] + 0.5 * obj_size[2] + hz])
 
 
 def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) -> BlockWorldAction:
@@ -270,29 +319,42 @@ def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) ->
     return BlockWorldAction(name, v.variant, objects, chor)
 
 
-def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6)):
-    """Lift by ``lift``, travel ``delta_xy`` and come down by ``lower`` in one arc."""
+def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6),
+           overlap: float = 0.6):
+    """Lift by ``lift``, travel ``delta_xy`` and come down by ``lower`` in one arc: the
+    travel starts with the rise, the lowering ``overlap`` nominal seconds before the
+    travel ends (none if ``lower`` is 0: the carry ends in the air)."""
     rise, travel, fall = seconds
     t0, _ = script.move((0.0, 0.0, lift), rise)
-    script.t = t0
-    script.move((*delta_xy, 0.0), travel)
-    script.move((0.0, 0.0, -lower), fall, overlap=0.6)
+    script.move((*delta_xy, 0.0), travel, at=t0)
+    if lower:
+        script.move((0.0, 0.0, -lower), fall, overlap=overlap)
 
 
-def _reach_and_grip(v: "Variation", obj: str, obj_centre, obj_size, hand_bottom: float,
-                    hold: float = 1.2) -> HandScript:
-    """The start of every action: come in from off view to the object's side and grip it."""
-    grasp = _side_grasp(obj_centre, obj_size, hand_bottom)
-    script = HandScript(grasp + APPROACH_FROM, v.speed)
-    script.move_to(grasp, 3.0)
-    script.hold(hold, grasp=obj)
+def _reach_and_grip(v: Variation, obj: str, obj_centre, obj_size, side_bottom,
+                    top: bool = True, hold: float = GRASP_PAUSE) -> HandScript:
+    """The start of every action but the hide: come in from off view to the object and
+    grip it, from its side with the hand's bottom ``side_bottom`` = (lowest, highest,
+    nominal) above the table, or (where ``top``) from above, on its top."""
+    grip = v.choice((SIDE, TOP), SIDE) if top else SIDE
+    if grip == SIDE:
+        grasp = _side_grasp(obj_centre, obj_size, v.uniform(*side_bottom))
+    else:
+        grasp = _top_grasp(obj_centre, obj_size)
+    offset = v.approach()
+    script = HandScript(grasp + offset, v)
+    script.phase("reach")
+    script.move_to(grasp, REACH_SECONDS * np.sqrt(np.linalg.norm(offset) / np.linalg.norm(APPROACH_FROM)))
+    script.hold("grasp", hold, grasp=obj)
     return script
 
 
-def _withdraw_and_leave(script: HandScript):
-    """Let go sideways first (so the release is seen on its own), then leave."""
-    script.move((-0.05, 0.0, 0.03), 1.2)
-    script.move(LEAVE, LEAVE_SECONDS, overlap=0.6)
+def _release_and_leave(script: HandScript, obj: str, hold: float = RELEASE_PAUSE):
+    """Let go and leave: up and away from the object in one motion (up first whichever
+    way the hand gripped, so it clears what it let go of)."""
+    script.hold("release", hold, release=obj)
+    script.phase("leave")
+    script.move(LEAVE, LEAVE_SECONDS)
 
 
 def _hand(): return SceneObject("hand", HAND, HAND_SIZE, RED)
@@ -300,114 +362,160 @@ def _table(): return SceneObject("table", GROUND, TABLE_SIZE)
 
 
 def take_down(variant: int = 0) -> BlockWorldAction:
-    """Take down: a block resting on a larger one is lifted off and set on the table."""
+    """Take down: a block resting on a larger one is lifted off and set on the table.
+
+    Gripped from the side or from above."""
     v = Variation("take_down", variant)
     base_size = v.scale((0.07, 0.07, 0.04))
     top_size = v.scale((0.04, 0.04, 0.04))
     base = np.array([0.02 + v.jitter(0.03), v.jitter(0.02), 0.5 * base_size[2]])
     top = base + np.array([0.0, 0.0, 0.5 * (base_size[2] + top_size[2])])
-    s = _reach_and_grip(v, "top", top, top_size, base_size[2] + 0.015)
-    _carry(s, (-0.14 + v.jitter(0.02), 0.0), 0.03, 0.03 + base_size[2])
-    s.hold(1.2, release="top")
-    _withdraw_and_leave(s)
+    h = base_size[2]
+    s = _reach_and_grip(v, "top", top, top_size, (h + 0.008, h + 0.02, h + 0.015))
+    s.phase("carry")
+    lift = v.uniform(0.02, 0.045, 0.03)
+    _carry(s, (-0.14 + v.jitter(0.02), 0.0), lift, lift + h)
+    _release_and_leave(s, "top")
     objects = (_hand(), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
                SceneObject("base", OBJECT, base_size, ORANGE))
     return _action("take_down", v, s, objects, {"top": top, "base": base})
 
 
 def put_on_top(variant: int = 0) -> BlockWorldAction:
-    """Put on top: a block on the table is lifted and set on top of a larger one."""
+    """Put on top: a block on the table is lifted and set on top of a larger one.
+
+    Gripped from the side or from above."""
     v = Variation("put_on_top", variant)
     block_size = v.scale((0.04, 0.04, 0.04))
     base_size = v.scale((0.07, 0.07, 0.04))
     block = np.array([-0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * block_size[2]])
     base = np.array([0.08 + v.jitter(0.02), block[1] + v.jitter(0.005), 0.5 * base_size[2]])
-    s = _reach_and_grip(v, "block", block, block_size, 0.015)
-    lift = base_size[2] + 0.025
+    s = _reach_and_grip(v, "block", block, block_size, (0.008, 0.02, 0.015))
+    s.phase("carry")
+    lift = base_size[2] + v.uniform(0.015, 0.04, 0.025)
     _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
-    s.hold(1.2, release="block")
-    _withdraw_and_leave(s)
+    _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
                SceneObject("base", OBJECT, base_size, ORANGE))
     return _action("put_on_top", v, s, objects, {"block": block, "base": base})
 
 
 def shake(variant: int = 0) -> BlockWorldAction:
-    """Shake: a block is lifted, shaken up and down in the air and put back."""
+    """Shake: a block is lifted, shaken in the air and put back where it was.
+
+    Gripped from the side or from above. A stroke is one there-and-back of ``amplitude``
+    (up, or to the right, from where the block is held, so that it never comes down on
+    the table) at the shake's frequency; a quicker shake is a smaller one."""
     v = Variation("shake", variant)
     size = v.scale((0.045, 0.045, 0.045))
     block = np.array([0.0 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    s = _reach_and_grip(v, "block", block, size, 0.015)
-    s.move((0.0, 0.0, 0.06), 1.3)
+    s = _reach_and_grip(v, "block", block, size, (0.008, 0.02, 0.015))
+    s.phase("lift")
+    height = v.uniform(0.04, 0.08, 0.06)
+    s.move((0.0, 0.0, height), 1.1)
     amplitude = 0.04 + v.jitter(0.004)
-    # one slow, deliberate shake: each stroke outlasts the chain's 0.5 s (with the DSR
-    # window's 1/3 s), so the ESEC sees it move down and up
-    s.hold(0.8)                                  # brief pauses keep the strokes apart
-    s.move((0.0, 0.0, -amplitude), 1.5)
-    s.hold(0.4)
-    s.move((0.0, 0.0, amplitude), 1.5)
-    s.hold(0.4)
-    s.move((0.0, 0.0, -0.06), 1.4)
-    s.hold(1.2, release="block")
-    _withdraw_and_leave(s)
+    s.hold("before shaking", PHASE_PAUSE)
+    strokes = v.strokes(3)
+    frequency = v.uniform(1.0, 4.0, 2.0)                      # strokes per second
+    axis = v.choice(("vertical", "horizontal"), "vertical")
+    amplitude *= min(1.0, 2.0 / frequency)
+    there = amplitude * np.array((0.0, 0.0, 1.0) if axis == "vertical" else (1.0, 0.0, 0.0))
+    half = 0.5 / frequency
+    t = s.t
+    for _ in range(strokes):                  # timed by the frequency, not by a phase speed
+        s.moves.append(Submovement(t, t + half, tuple(there)))
+        s.moves.append(Submovement(t + half, t + 2 * half, tuple(-there)))
+        t += 2 * half
+    s.t = t
+    s.hold("after shaking", PHASE_PAUSE)
+    s.phase("put back")
+    s.move((0.0, 0.0, -height), 1.2)
+    _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, PURPLE))
     return _action("shake", v, s, objects, {"block": block})
 
 
+def _corner_offsets(size):
+    h = 0.5 * np.asarray(size, dtype=float)
+    return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+
+
+def _rot_y(angle):
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
 def lay(variant: int = 0) -> BlockWorldAction:
-    """Lay: a tall standing block is lifted, turned a quarter turn and laid down."""
+    """Lay: a tall standing block is lifted, turned a quarter turn and laid down.
+
+    Gripped from the side only (turned about a grip on its top, the block would swing
+    out from under the hand). Lift, turn and lowering are one motion: the turn starts as
+    the block leaves the table, the lowering before the turn ends, and the hand lifts as
+    much as the turn needs (plus a margin of the variant's), since turning the block about
+    the hand swings its far bottom corner below where it started."""
     v = Variation("lay", variant)
     size = v.scale((0.04, 0.04, 0.10))
     block = np.array([-0.04 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    s = _reach_and_grip(v, "block", block, size, 0.05)
-    # Lift it clear first and hold it up a moment: turning about the hand, which holds
-    # it by its side, its far bottom corner swings some 2.5 cm below where it started
-    # before the block lies, and the block in the air is an event of its own, outlasting
-    # the chain's 0.5 s, also for a camera whose motion cells flicker.
-    s.move((0.0, 0.0, 0.045), 1.2)
-    s.hold(0.5)
-    # turn about y: the block swings under the hand, its top away from the hand; from
-    # midway through the turn the hand lowers it so that it lands lying, its centre half
-    # its width up. The hand-to-block offset (dx, 0, dz) turns into (dz, 0, -dx): the
-    # hand ends dx above the lying block's centre.
-    t_turn = s.t
-    s.turn((0.0, 0.5 * np.pi, 0.0), 2.2)
-    s.t = t_turn + 0.9 / s.speed
-    dx = block[0] - s.pos[0]
-    lying_centre_z = 0.5 * size[0]
-    s.move((0.0, 0.0, lying_centre_z + dx - s.pos[2]), 1.6)
-    s.hold(1.2, release="block")
-    _withdraw_and_leave(s)
+    s = _reach_and_grip(v, "block", block, size, (0.035, 0.05, 0.05), top=False)
+    speed = s.phase("lay")
+    # turn about y: the block swings under the hand, its top away from the hand. The
+    # hand-to-block offset (dx, 0, dz) turns into (dz, 0, -dx): the hand ends dx above
+    # the lying block's centre, which is half the block's width up.
+    t0, hand0 = s.t, s.pos.copy()
+    offset = block - hand0
+    end_z = 0.5 * size[0] + offset[0]
+    lift_s, turn_at, turn_s, lower_at, lower_s = 1.0, 0.25, 2.0, 1.1, 1.5   # nominal
+    margin = v.uniform(0.003, 0.012, 0.006)
+    # the lowest point of block and hand over the motion, as a function of the lift:
+    # lowest(t) = base(t) + lift * gain(t); the least lift keeps it above the table
+    tau = np.linspace(0.0, lower_at + lower_s, 400)
+    up, down = min_jerk(tau / lift_s), min_jerk((tau - lower_at) / lower_s)
+    angle = 0.5 * np.pi * min_jerk((tau - turn_at) / turn_s)
+    points = np.vstack([_corner_offsets(size) + offset, _corner_offsets(HAND_SIZE)])
+    lowest = np.array([np.min((points @ _rot_y(a).T)[:, 2]) for a in angle])
+    base = hand0[2] + lowest - (hand0[2] - end_z) * down
+    gain = up - down
+    need = max(0.0, float(np.max(np.where(gain > 1e-3, -base / np.maximum(gain, 1e-3), 0.0))))
+    lift = need + margin
+    s.move((0.0, 0.0, lift), lift_s)
+    s.turn((0.0, 0.5 * np.pi, 0.0), turn_s, at=t0 + turn_at / speed)
+    s.move((0.0, 0.0, end_z - hand0[2] - lift), lower_s, at=t0 + lower_at / speed)
+    _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, GREEN))
     return _action("lay", v, s, objects, {"block": block})
 
 
 def push(variant: int = 0) -> BlockWorldAction:
-    """Push: the hand touches a block from the side and slides it along the table."""
+    """Push: the hand touches a block from the side and slides it along the table.
+
+    From the side only (pushing is from the side)."""
     v = Variation("push", variant)
     size = v.scale((0.05, 0.05, 0.05))
     block = np.array([-0.06 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    s = _reach_and_grip(v, "block", block, size, 0.015, hold=1.0)
+    s = _reach_and_grip(v, "block", block, size, (0.008, 0.02, 0.015), top=False)
+    s.phase("push")
     s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 2.5)
-    s.hold(1.0, release="block")
-    _withdraw_and_leave(s)
+    _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, ORANGE))
     return _action("push", v, s, objects, {"block": block})
 
 
 def uncover(variant: int = 0) -> BlockWorldAction:
-    """Uncover: a cover resting over a block is lifted off and set down beside it."""
+    """Uncover: a cover resting over a block is lifted off and set down beside it.
+
+    Gripped from the side or from above (by its lid). The travel starts once the rim is
+    on its way over the block's top (0.7 s into the rise, nominal): the cover's far wall
+    is 9 mm from the block."""
     v = Variation("uncover", variant)
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])
-    s = _reach_and_grip(v, "cover", cover, COVER_SIZE, 0.02)
-    # straight up first, steadily and slowly through the first 6 cm, where the cover is
-    # still seen over the block (touching it)
-    s.move((0.0, 0.0, 0.07), 3.0)
-    s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, overlap=0.2)
-    s.move((0.0, 0.0, -0.07), 1.8, overlap=0.3)
-    s.hold(1.2, release="cover")
-    _withdraw_and_leave(s)
+    s = _reach_and_grip(v, "cover", cover, COVER_SIZE, (0.012, 0.04, 0.02))
+    speed = s.phase("carry")
+    rise = BLOCK_SIZE[2] + v.uniform(0.02, 0.05, 0.03)
+    t0, _ = s.move((0.0, 0.0, rise), 1.2)
+    s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, at=t0 + 0.7 / speed)
+    s.move((0.0, 0.0, -rise), 1.5, overlap=0.5)
+    _release_and_leave(s, "cover")
     objects = (_hand(), _table(), SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
                SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW))
     return _action("uncover", v, s, objects, {"cover": cover, "block": block})
@@ -434,32 +542,39 @@ def _knife_and_bread(v: Variation):
 
 
 def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
-    """Shared by cut and chop: take the knife, split the bread, put the knife down."""
+    """Shared by cut and chop: take the knife (from the side or from above), split the
+    bread, put the knife down beside it."""
     v = Variation(name, variant)
     knife, bread, pieces, objects = _knife_and_bread(v)
-    s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, 0.015)
+    s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, (0.008, 0.02, 0.015))
     on_bread = BREAD_SIZE[2]                       # knife bottom on the bread's top
+    to_bread = (bread[0] - knife[0], bread[1] - knife[1])
+    s.phase("carry")
     if name == "cut":
-        # hold the knife over the bread, set the blade on it, then saw: the knife coming
-        # to rest, the blade on the bread and the sawing are events of their own, each
-        # outlasting the chain's 0.5 s, however the touch and the strokes are perceived
-        _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.02, 0.0)
-        s.move((0.0, 0.0, -0.02), 0.4)
-        s.hold(0.5)
-        s.move((0.0, 0.04, 0.0), 1.3)              # saw back and forth along the blade,
-        s.move((0.0, -0.04, 0.0), 1.3)             # each stroke long enough to be seen
+        # over to the bread and down onto it in one arc, then saw back and forth along
+        # the blade (a stroke: forth and back) until the bread gives way
+        clearance = v.uniform(0.01, 0.03, 0.02)
+        _carry(s, to_bread, on_bread + clearance, clearance, seconds=(1.1, 1.3, 1.3), overlap=0.5)
+        s.hold("before sawing", PHASE_PAUSE)
+        s.phase("saw")
+        length = v.uniform(0.03, 0.05, 0.04)
+        for _ in range(v.strokes(4)):
+            s.move((0.0, length, 0.0), 0.3)
+            s.move((0.0, -length, 0.0), 0.3)
         t_split = s.t
-        s.hold(1.3)
     else:
-        _carry(s, (bread[0] - knife[0], bread[1] - knife[1]), on_bread + 0.035, 0.0)
-        t0, t1 = s.move((0.0, 0.0, -0.035), 0.3)    # one fast stroke down; the block
-        t_split = t1 + 0.2 / s.speed                # gives way a moment after the blow
-        s.hold(1.3)
-    # lift the knife off the pieces, move it aside and lay it down (a travel long enough
-    # for the knife in the air to outlast the chain's 0.5 s once it is off the pieces)
-    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 2.0, 1.5))
-    s.hold(1.2, release="knife")
-    _withdraw_and_leave(s)
+        # over the bread, the blade raised; then one quick blow down onto it, and the
+        # bread gives way as the blade lands
+        height = v.uniform(0.025, 0.06, 0.035)
+        _carry(s, to_bread, on_bread + height, 0.0, seconds=(1.1, 1.3, 1.3))
+        s.hold("before the blow", PHASE_PAUSE)
+        s.phase("blow")
+        _, t_split = s.move((0.0, 0.0, -height), 0.3)
+    s.hold("after splitting", PHASE_PAUSE)
+    # lift the knife off the pieces, move it aside and lay it down
+    s.phase("put down")
+    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.3, 1.3), overlap=0.5)
+    _release_and_leave(s, "knife")
     rest = {"knife": knife, "bread": bread, **pieces}
     return _action(name, v, s, (_hand(), _table()) + objects, rest,
                    splits=(Split("bread", t_split, tuple(pieces)),))
@@ -476,26 +591,41 @@ def chop(variant: int = 0) -> BlockWorldAction:
 
 
 STIR_RADIUS = 0.022
+STIR_SEGMENTS = 8   # chords per circle, each overlapping the next by half: a smooth circle
 
 
 def stir(variant: int = 0) -> BlockWorldAction:
-    """Stir: a stick is put into an open container, circled inside it and taken out."""
+    """Stir: a stick is put into an open container, circled inside it and taken out.
+
+    Gripped from the side or from above (on its top end). A stroke is one circle about
+    the bowl's centre, as one smooth motion (overlapping chords)."""
     v = Variation("stir", variant)
     stick_size = (0.015, 0.015, 0.12)
     bowl_size = v.scale((0.09, 0.09, 0.035))
     stick = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * stick_size[2]])
     bowl = np.array([0.06 + v.jitter(0.02), stick[1] + v.jitter(0.005), 0.5 * bowl_size[2]])
-    s = _reach_and_grip(v, "stick", stick, stick_size, 0.038)
+    s = _reach_and_grip(v, "stick", stick, stick_size, (0.03, 0.05, 0.038))
     inside = 0.012                                  # stick bottom above the table, in the bowl
-    lift = bowl_size[2] + 0.015
-    _carry(s, (bowl[0] + STIR_RADIUS - stick[0], bowl[1] - stick[1]), lift, lift - inside)
-    s.hold(0.4)                                     # in the bowl, a moment before stirring
-    for a0 in np.arange(4) * 0.5 * np.pi:           # one slow circle about the bowl's
-        a1 = a0 + 0.5 * np.pi                       # centre, a quarter at a time
-        s.move(STIR_RADIUS * np.array([np.cos(a1) - np.cos(a0), np.sin(a1) - np.sin(a0), 0.0]), 1.0)
-    _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.2, 1.5, 1.5))
-    s.hold(1.2, release="stick")
-    _withdraw_and_leave(s)
+    lift = bowl_size[2] + v.uniform(0.01, 0.03, 0.015)
+    radius = v.uniform(0.016, 0.024, STIR_RADIUS)
+    s.phase("carry")
+    _carry(s, (bowl[0] + radius - stick[0], bowl[1] - stick[1]), lift, lift - inside,
+           seconds=(1.1, 1.3, 1.3), overlap=0.5)
+    s.hold("before stirring", PHASE_PAUSE)
+    s.phase("stir")
+    strokes = v.strokes(3)
+    seg = 0.7 / STIR_SEGMENTS                        # nominal seconds per chord's half
+    angles = np.linspace(0.0, 2 * np.pi * strokes, STIR_SEGMENTS * strokes + 1)
+    t = s.t
+    for a0, a1 in zip(angles[:-1], angles[1:]):
+        chord = radius * np.array([np.cos(a1) - np.cos(a0), np.sin(a1) - np.sin(a0), 0.0])
+        s.move(chord, 2 * seg, at=t)
+        t += seg / s.speed
+    s.hold("after stirring", PHASE_PAUSE)
+    s.phase("put down")
+    _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.0, 1.3, 1.3),
+           overlap=0.5)
+    _release_and_leave(s, "stick")
     objects = (_hand(), _table(), SceneObject("stick", OBJECT, stick_size, GREY),
                SceneObject("bowl", OBJECT, bowl_size, ORANGE, CONTAINER))
     return _action("stir", v, s, objects, {"stick": stick, "bowl": bowl})
