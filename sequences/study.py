@@ -3,7 +3,7 @@
     esec study [--variants 30] [--train 20] [--seed S]
                [--perception camera|oracle] [--noise-mm SIGMA] [--dropout F]
                [--actions a,b,...] [--jobs 2] [--out DIR]
-               [--library PATH] [--build-library] [--sweep]
+               [--library PATH] [--build-library] [--sweep] [--shifted]
 
 (also ``python -m sequences.study``).
 
@@ -44,7 +44,15 @@ Writes ``DIR/results.json`` (trials and summary), prints a per-action table and 
 ``DIR/figure3a_P.png``, ``DIR/figure1d_times.png``, ``DIR/confusion_esec.png``,
 ``DIR/confusion_sec.png``. ``--sweep`` instead runs the camera at sigma = 0, 1, 2, 4 mm
 and at 2 mm with 5 % pixel dropout and writes ``DIR/sweep.json`` with a table of accuracy
-and median P per mode. Bad options end with exit status 2 and one line on stderr.
+and median P per mode.
+
+``--shifted`` asks whether the calibrated predictor holds on demonstrators with other
+timings: it builds libraries from training variants in the block world's "train" timing
+regime (pauses 0.2-1.0 s, phase speeds 0.8-1.2x) into ``DIR/library_train/``, then
+evaluates them on evaluation variants in that regime (in range) and in the "shifted"
+one (pauses 0.05-0.2 s or 1.0-2.0 s, speeds 0.6-0.8x or 1.2-1.5x), and writes
+``DIR/shifted.json`` with both and a table of accuracy, wrong and unknown shares, P and
+the oracle gap. Bad options end with exit status 2 and one line on stderr.
 """
 from __future__ import annotations
 
@@ -67,7 +75,7 @@ from esec_drake.prediction.predictor_core import MODES
 from esec_drake.study.chain_cache import ChainSource, StudyFailed, key_differences
 from esec_drake.study.metrics import evaluate, summarise
 from esec_drake.study.plots import write_plots
-from esec_drake.study.reports import format_sweep, format_table, table1_text
+from esec_drake.study.reports import format_shifted, format_sweep, format_table, table1_text
 from esec_drake.study.variants import TRAIN_OFFSET, available_actions, eval_variants, train_variants
 
 PERCEPTIONS = ("camera", "oracle")  # diagrams.esec_pipeline's, without importing Drake
@@ -106,6 +114,9 @@ def parse_args(argv):
                    help="camera noise sweep (sigma 0,1,2,4 mm; 2 mm + 5%% dropout) -> "
                         "sweep.json, instead of the single study (ignores --perception, "
                         "--noise-mm, --dropout)")
+    p.add_argument("--shifted", action="store_true",
+                   help="timing-shifted evaluation: libraries from 'train' timing variants, "
+                        "evaluated in range and on 'shifted' timings -> shifted.json")
     return p.parse_args(argv)
 
 
@@ -138,6 +149,9 @@ def check_args(args) -> list[str]:
         raise StudyInputError("--noise-mm/--dropout act on the camera: add --perception camera")
     if args.jobs < 1:
         raise StudyInputError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.shifted and (args.sweep or args.build_library):
+        raise StudyInputError("--shifted builds its own libraries and runs one perception: "
+                              "not with --sweep or --build-library")
     return actions
 
 
@@ -213,6 +227,8 @@ def run_study(source, args, actions, libraries, perception, sigma_mm, dropout, l
 
 def run(args) -> dict:
     actions = check_args(args)
+    if args.shifted:
+        return run_shifted(args, actions)
     started = time.perf_counter()
     with ChainSource(args.out, args.jobs) as source:
         libraries = get_libraries(source, args, actions)
@@ -256,6 +272,41 @@ def run_sweep(source, args, actions, libraries, started) -> dict:
     write_json(path, data)
     print()
     print(format_sweep(levels))
+    print(f"wrote {path} ({data['wall_time_s']:.1f} s)")
+    return data
+
+
+def run_shifted(args, actions) -> dict:
+    """Libraries from the 'train' timing regime, evaluated in range and shifted."""
+    started = time.perf_counter()
+    args.library = os.path.join(args.out, "library_train", "block_world.json")
+    regimes, logs = {}, []
+    with ChainSource(os.path.join(args.out, "train"), args.jobs, timing="train") as source:
+        libraries = build_libraries(source, args, actions)
+        regimes["in range (train)"] = run_study(source, args, actions, libraries,
+                                                args.perception, args.noise_mm, args.dropout,
+                                                "evaluation, train timing")
+        logs += source.log
+    with ChainSource(os.path.join(args.out, "shifted"), args.jobs, timing="shifted") as source:
+        regimes["shifted"] = run_study(source, args, actions, libraries, args.perception,
+                                       args.noise_mm, args.dropout, "evaluation, shifted timing")
+        logs += source.log
+    summaries = {name: summary for name, (_, summary) in regimes.items()}
+    data = {"format": "esec-shifted/1",
+            "config": _config(args, actions, libraries, args.perception, args.noise_mm,
+                              args.dropout),
+            "regimes": {name: {"timing": "train" if name.startswith("in range") else "shifted",
+                               "trials": trials, "summary": summary}
+                        for name, (trials, summary) in regimes.items()},
+            "chains": logs, "wall_time_s": round(time.perf_counter() - started, 2)}
+    path = os.path.join(args.out, "shifted.json")
+    write_json(path, data)
+    print()
+    for name, summary in summaries.items():
+        print(f"{name}:")
+        print(format_table(summary))
+        print()
+    print(format_shifted(summaries))
     print(f"wrote {path} ({data['wall_time_s']:.1f} s)")
     return data
 

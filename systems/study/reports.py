@@ -93,3 +93,20 @@ def format_sweep(levels: list[dict]) -> str:
                      f"{_num(e['median_P']):>6} {_num(s['median_P']):>6}  "
                      f"{_pct(e['later_share']):>10} {_pct(s['later_share']):>10}")
     return "\n".join(lines)
+
+
+def format_shifted(regimes: dict) -> str:
+    """The timing-shifted evaluation: per regime ({name: summary}) and mode, accuracy,
+    wrong and unknown shares, median P (correct predictions) and how often the
+    prediction comes after the oracle column."""
+    head = (f"{'evaluation':<22} {'mode':<5} {'correct':>8} {'wrong':>7} {'unknown':>8} "
+            f"{'median P':>8} {'later':>7}")
+    lines = [head, "-" * len(head)]
+    for name, summary in regimes.items():
+        for mode in ("esec", "sec"):
+            s = summary["overall"][mode]
+            n = s["trials"] or 1
+            lines.append(f"{name:<22} {mode.upper():<5} {_pct(s['accuracy']):>8} "
+                         f"{_pct(s['wrong'] / n):>7} {_pct(s['unknown'] / n):>8} "
+                         f"{_num(s['median_P']):>8} {_pct(s['later_share']):>7}")
+    return "\n".join(lines)
