@@ -1,13 +1,20 @@
 """The block-world actions as scripted human-like demonstrations (docs/design.md section "Block world").
 
-Each action is a function ``(variant) -> BlockWorldAction``: the objects (names, kinds,
-sizes, colours) and a ``Choreography`` of where they are at any time. Variant 0 is the
-nominal demonstration; other variants are seeded perturbations of positions, approach
-and speed that keep the action's event structure.
+Each action is a function ``(variant, timing="natural") -> BlockWorldAction``: the
+objects (names, kinds, sizes, colours) and a ``Choreography`` of where they are at any
+time. A variant is one demonstrator's performance, drawn from its number: positions,
+sizes, the approach side and distractors (as always), and its ``Style``: the approach's
+height and direction, the grip (from the side or from above, where the action allows
+it) and its height, the pauses at every grasp and release and between phases, a speed
+per phase, the number of strokes of a shake, cut or stir, and a shake's frequency and
+axis. ``timing`` picks the ranges the pauses and speeds are drawn from (``TIMINGS``:
+"natural", "train" or "shifted"). Variant 0 is the nominal demonstration: its geometry
+and style are fixed, and in the natural regime its timing too (the hide's is the
+paper's Figure 1 hide). No choreography is timed to make the encoder produce a column.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,13 +50,46 @@ class SceneObject:
 
 
 @dataclass(frozen=True)
+class Style:
+    """How one variant is performed: what its number (and the timing regime) drew.
+
+    ``pauses`` and ``speeds`` are (what, value) in the order of the script: every pause
+    in seconds (at each grasp and release, and between two phases) and every phase's
+    speed factor (its nominal seconds are divided by it); the phases' speeds are drawn
+    around the variant's ``tempo`` (a demonstrator is quick or slow throughout).
+    ``approach`` is where the reach starts, relative to where the hand grips (m, before
+    the mirroring of a variant that comes from the right, ``side`` -1); ``grip`` is
+    "side" or "top" and ``grip_height`` the hand's bottom above the table when it closes
+    (m). ``strokes`` counts the strokes of a shake, cut or stir (else 0), ``frequency``
+    (strokes per second) and ``axis`` ("vertical" or "horizontal") are a shake's.
+    ``motion`` holds the action's other drawn extents (m): lift heights, clearances, a
+    stroke's length.
+    """
+
+    timing: str
+    tempo: float
+    pauses: tuple[tuple[str, float], ...]
+    speeds: tuple[tuple[str, float], ...]
+    side: float
+    approach: tuple[float, float, float]
+    grip: str
+    grip_height: float
+    strokes: int = 0
+    frequency: float = 0.0
+    axis: str = ""
+    motion: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass(frozen=True)
 class BlockWorldAction:
-    """A scripted demonstration: objects and their motion; ``duration`` in seconds."""
+    """A scripted demonstration: objects and their motion; ``duration`` in seconds;
+    ``style``, what the variant drew (None for a demonstration made by hand)."""
 
     action: str
     variant: int
     objects: tuple[SceneObject, ...]
     choreography: Choreography
+    style: Style | None = field(default=None, compare=False)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -75,63 +115,78 @@ LANDING_DROP = 0.008    # m, the last part of the lowering, done slowly
 LEAVE_RUN, LEAVE_RISE = 0.40, 0.24
 
 
-@dataclass(frozen=True)
-class HideTiming:
-    """Seconds of each phase of the nominal hide (variants scale them by a speed)."""
-
-    approach: float = 3.0    # from out of view to the cover's side
-    hold: float = 1.2        # fingers close
-    lift: float = 1.4        # the rim rises over the block's top ...
-    transfer: float = 1.5    # ... while the cover travels over the block
-    apex_overlap: float = 0.3  # the lowering starts before the lift ends: no stop at the top
-    lower: float = 1.75      # the cover comes down over the block ...
-    land: float = 1.2        # ... and slows to rest on the table
-    land_overlap: float = 0.45  # the landing starts before the lowering ends
-    release: float = 1.2
-    leave: float = 4.0
+NEAR_DISTANCE = 0.10    # m, the ESEC's near distance (Figure 1's hand stays within it)
+# the hide's arc, nominal seconds: rise, travel (with the rise), lowering (starting this
+# much before the rise ends: no stop at the top), landing (the last LANDING_DROP, slowly,
+# starting this much before the lowering ends)
+HIDE_ARC = (1.4, 1.5, 1.75, 0.3, 1.2, 0.45)
 
 
-def hide(variant: int = 0, timing: HideTiming = HideTiming()) -> BlockWorldAction:
+def _hide_lift_needed(travel_xy, margin: float = 0.002) -> float:
+    """The least rise of the hide's cover (``HIDE_ARC``, travelling ``travel_xy`` from
+    the cover to the block) for which its rim passes ``margin`` over the block's top
+    wherever a wall is over the block (the block neither wholly outside the cover's
+    outer footprint nor wholly inside its inner one)."""
+    rise, travel, lower, apex, land, landing = HIDE_ARC
+    t = np.linspace(0.0, rise + lower - apex, 600)
+    t_low = rise - apex
+    # rim height = lift * gain(t) + rest(t) (the lowering goes down by lift - LANDING_DROP)
+    gain = min_jerk(t / rise) - min_jerk((t - t_low) / lower)
+    rest = LANDING_DROP * (min_jerk((t - t_low) / lower) - min_jerk((t - t_low - lower + landing) / land))
+    offset = np.asarray(travel_xy, dtype=float)[None, :] * (min_jerk(t / travel)[:, None] - 1.0)
+    outer, inner, half = 0.5 * COVER_SIZE[0], 0.5 * COVER_SIZE[0] - WALL, 0.5 * BLOCK_SIZE[0]
+    apart = np.any(np.abs(offset) >= outer + half, axis=1)        # offset: block from cover centre
+    within = np.all(np.abs(offset) <= inner - half, axis=1)
+    over = ~apart & ~within
+    if np.any(over & (gain <= 1e-6)):
+        raise ValueError("the hide's arc lowers its cover onto the block")
+    need = (BLOCK_SIZE[2] + margin - rest[over]) / gain[over]
+    return float(need.max()) if need.size else 0.0
+
+
+def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Hide: the hand grips the cover low on its side, arcs it over the small block and
     lowers it until it rests on the table; the block disappears under it (A).
 
-    The grip is low so that the hand stays within the near distance (10 cm) of the table
-    while it carries the cover, as in Figure 1 (H,G is Ab throughout C1-C5); it is high
-    enough that the hand is above, not beside, the block once the cover is over it.
+    Gripped from the side only, low (the paper's Figure 1). The grip is low so that the
+    hand stays within the near distance (10 cm) of the table while it carries the cover,
+    as in Figure 1 (H,G is Ab throughout C1-C5): a variant's grip height (2.8-4.2 cm)
+    and the rim's clearance over the block (at least what the arc needs to clear it, and
+    1.8 cm; at most 3 cm) are drawn so that it does. The cover rises and travels
+    over the block in one arc (the travel starts with the rise), the lowering starts
+    before the rise ends (no stop at the top) and slows for the last 8 mm to rest on the
+    table. Variant 0 in the natural regime is the nominal hide: every phase at speed 1,
+    1.2 s at the grasp and at the release.
     """
-    rng = np.random.default_rng([17, variant])
-    jitter = (lambda s: rng.uniform(-s, s)) if variant else (lambda s: 0.0)
-    speed = 1.0 + jitter(0.12)
-    T = lambda seconds: seconds / speed
-
+    v = Variation("hide", variant, timing, seed=17, mirror=False)
     hx, hy, hz = (0.5 * s for s in HAND_SIZE)
-    cover = np.array([-0.08 + jitter(0.02), jitter(0.02), 0.5 * COVER_SIZE[2]])
-    block = np.array([0.10 + jitter(0.02), jitter(0.02), 0.5 * BLOCK_SIZE[2]])
-    distractor = np.array([-0.20 + jitter(0.02), 0.16 + jitter(0.02), 0.5 * DISTRACTOR_SIZE[2]])
+    cover = np.array([-0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * COVER_SIZE[2]])
+    block = np.array([0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
+    distractor = np.array([-0.20 + v.jitter(0.02), 0.16 + v.jitter(0.02), 0.5 * DISTRACTOR_SIZE[2]])
 
-    grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, GRIP_HEIGHT + hz - 0.5 * COVER_SIZE[2]])
+    # a person lifts as much as the arc needs to clear the block, and grips low enough
+    # for the hand to stay in the near zone over it (3 mm inside)
+    need = max(0.018, _hide_lift_needed(block[:2] - cover[:2]) - BLOCK_SIZE[2])
+    room = NEAR_DISTANCE - 0.003 - BLOCK_SIZE[2]          # for the grip height plus the clearance
+    bottom = v.uniform(0.028, min(0.042, room - need), GRIP_HEIGHT)
+    clearance = v.uniform(need, max(need, min(0.03, room - bottom)), LIFT_CLEARANCE, "lift clearance")
+    grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * COVER_SIZE[2]])
     grasp = cover + grip                                   # hand centre on the cover's -x side
-    start = grasp + np.array([-0.30, -0.10, 0.34])         # off to the left, high up
     over = block[:2] + grip[:2]                            # hand xy with the cover on the block
-    lift = BLOCK_SIZE[2] + LIFT_CLEARANCE
+    lift = BLOCK_SIZE[2] + clearance
+    v.grip, v.grip_height = SIDE, bottom
 
-    t_touch = T(timing.approach)
-    t_lift = t_touch + T(timing.hold)
-    t_lower = t_lift + T(timing.lift) - T(timing.apex_overlap)
-    t_land = t_lower + T(timing.lower) - T(timing.land_overlap)
-    t_down = t_land + T(timing.land)
-    t_release = t_down + T(timing.release)
-    t_gone = t_release + T(timing.leave)
-    landing = LANDING_DROP
-
-    hand = SubmovementPath(tuple(start), (
-        Submovement(0.0, t_touch, tuple(grasp - start)),
-        Submovement(t_lift, t_lift + T(timing.lift), (0.0, 0.0, lift)),
-        Submovement(t_lift, t_lift + T(timing.transfer), (*(over - grasp[:2]), 0.0)),
-        Submovement(t_lower, t_lower + T(timing.lower), (0.0, 0.0, -(lift - landing))),
-        Submovement(t_land, t_down, (0.0, 0.0, -landing)),
-        Submovement(t_release, t_gone, (-LEAVE_RUN, 0.0, LEAVE_RISE)),
-    ))
+    s = _reach(v, grasp)
+    s.hold("grasp", 1.2, grasp="cover")                    # fingers close
+    speed = s.phase("carry")
+    rise, travel, lower, apex, land, landing = HIDE_ARC
+    t0, t_top = s.move((0.0, 0.0, lift), rise)             # the rim rises over the block's top ...
+    s.move((*(over - grasp[:2]), 0.0), travel, at=t0)      # ... while the cover travels over it
+    _, t_low = s.move((0.0, 0.0, -(lift - LANDING_DROP)), lower, at=t_top - apex / speed)
+    s.move((0.0, 0.0, -LANDING_DROP), land, at=t_low - landing / speed)   # slows to rest
+    s.hold("release", 1.2, release="cover")
+    s.phase("leave")
+    s.move((-LEAVE_RUN, 0.0, LEAVE_RISE), 4.0)
     objects = (
         SceneObject("hand", HAND, HAND_SIZE, RED),
         SceneObject("table", GROUND, TABLE_SIZE),
@@ -139,16 +194,8 @@ def hide(variant: int = 0, timing: HideTiming = HideTiming()) -> BlockWorldActio
         SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW),
         SceneObject("distractor", OBJECT, DISTRACTOR_SIZE, BLUE),
     )
-    chor = Choreography(
-        sizes={o.name: o.size for o in objects},
-        rest={"table": (0.0, 0.0, -0.5 * TABLE_SIZE[2]), "cover": cover, "block": block,
-              "distractor": distractor},
-        paths={"hand": hand},
-        grasps=(Grasp("cover", t_touch + 0.5 * T(timing.hold), t_down + 0.5 * T(timing.release)),),
-        hand="hand",
-        end=t_gone + T(0.5),
-    )
-    return BlockWorldAction("hide", variant, objects, chor)
+    chor = s.choreography(objects, {"cover": cover, "block": block, "distractor": distractor})
+    return BlockWorldAction("hide", variant, objects, chor, v.style())
 
 
 # --- the other nine actions, built phase by phase ------------------------------------
@@ -157,10 +204,10 @@ PURPLE, ORANGE, GREY, BROWN = (0.55, 0.3, 0.75, 1), (0.95, 0.55, 0.15, 1), (0.55
 APPROACH_FROM = np.array([-0.30, -0.10, 0.34])  # where the hand comes from, off view
 REACH_SECONDS = 3.0                             # nominal, from APPROACH_FROM
 LEAVE = np.array([-0.40, 0.0, 0.24])            # and where it goes, diagonally up and away
-LEAVE_SECONDS = 3.5                             # nominal
+LEAVE_SECONDS = 4.0                             # nominal, as the hide's
 GRASP_PAUSE = 1.0    # s, nominal: the hand at rest on the object while the fingers close
 RELEASE_PAUSE = 1.0  # s, nominal: ... and while they open
-PHASE_PAUSE = 0.4    # s, nominal: a stop between two phases (the blade on the bread, then sawing)
+PHASE_PAUSE = 0.4    # s, nominal: a stop between two phases (cut, chop, shake and stir have several)
 
 
 class HandScript:
@@ -230,15 +277,77 @@ class HandScript:
                             "hand", self.t + 0.5 / self.speed, turns, tuple(splits))
 
 
-class Variation:
-    """A variant's seeded perturbations (variant 0 is the nominal demonstration)."""
+@dataclass(frozen=True)
+class TimingRegime:
+    """Where a variant's pauses and phase speeds are drawn from.
 
-    def __init__(self, action: str, variant: int):
-        self.rng = np.random.default_rng([sum(map(ord, action)), variant])
-        self.variant = variant
+    ``pauses``: ranges in seconds; each pause picks one of them (with equal chance) and
+    a uniform value in it. ``speeds``: ranges of a phase's speed factor; a variant picks
+    one (with equal chance) and its tempo, uniform in it, and each phase's speed is
+    drawn uniformly within ``PHASE_SPREAD`` of the tempo, inside that range.
+    """
+
+    pauses: tuple[tuple[float, float], ...]
+    speeds: tuple[tuple[float, float], ...]
+
+
+TIMINGS = {
+    # how people vary (issue 12): a pause 0.1-1.5 s, a phase 0.7-1.4x
+    "natural": TimingRegime(pauses=((0.1, 1.5),), speeds=((0.7, 1.4),)),
+    # the training variants of the timing-shifted evaluation
+    "train": TimingRegime(pauses=((0.2, 1.0),), speeds=((0.8, 1.2),)),
+    # its evaluation variants: outside the training ranges, on both sides
+    "shifted": TimingRegime(pauses=((0.05, 0.2), (1.0, 2.0)), speeds=((0.6, 0.8), (1.2, 1.5))),
+}
+# A phase's speed lies within this factor of the variant's tempo: one demonstrator's
+# phases vary, but a quick one is quick throughout. Drawn independently over the whole
+# range, a demonstration's phases average out: durations spread by 9-13 % over 30
+# variants (measured), where Table 1's spread by 15-25 %; with the tempo, by 14-19 %.
+PHASE_SPREAD = 1.15
+
+
+def check_timing(timing: str) -> str:
+    """``timing`` if it names a regime of ``TIMINGS``, else ValueError naming them."""
+    if timing not in TIMINGS:
+        raise ValueError(f"unknown timing {timing!r}; valid: {', '.join(TIMINGS)}")
+    return timing
+
+
+class Variation:
+    """A variant's seeded draws (variant 0 is the nominal demonstration).
+
+    Three streams, all from (action, variant): the geometry (positions, sizes, side,
+    distractors: the draws of before, in their order), the style (approach, grip,
+    strokes, a shake's frequency and axis, the motion's extents) and the timing (tempo,
+    pauses, phase speeds, drawn from ``TIMINGS[timing]``), so that a variant's geometry
+    and style are the same in every timing regime. Variant 0 keeps the nominal geometry
+    and style in every regime, and the nominal timing (speed 1, the nominal pauses) in
+    the natural one.
+    """
+
+    def __init__(self, action: str, variant: int, timing: str = "natural", seed: int | None = None,
+                 mirror: bool = True):
+        check_timing(timing)
+        seed = sum(map(ord, action)) if seed is None else seed
+        self.rng = np.random.default_rng([seed, variant])
+        self._style_rng = np.random.default_rng([seed, variant, 1])
+        self._timing_rng = np.random.default_rng([seed, variant, 2])
+        self.variant, self.timing = variant, timing
         self.nominal = variant == 0
-        self.speed = 1.0 + self.jitter(0.12)
-        self.side = 1.0 if self.nominal or self.rng.random() < 0.5 else -1.0   # approach side
+        self.nominal_timing = self.nominal and timing == "natural"
+        self.jitter(0.12)   # was the variant's one global speed; drawn still, so that
+        #                     positions, sizes, side and distractors are those of before
+        self.side = 1.0 if not mirror or self.nominal or self.rng.random() < 0.5 else -1.0
+        regime = TIMINGS[timing]
+        self._pause_ranges = regime.pauses
+        self._speed_range = regime.speeds[int(self._timing_rng.integers(len(regime.speeds)))]
+        lo, hi = self._speed_range
+        tempo = float(self._timing_rng.uniform(lo, hi))
+        self.tempo = 1.0 if self.nominal_timing else tempo
+        self._pauses, self._speeds, self._motion = [], [], {}
+        self.offset = APPROACH_FROM.copy()
+        self.grip, self.grip_height = SIDE, 0.0
+        self.strokes, self.frequency, self.axis = 0, 0.0, ""
 
     def jitter(self, size: float) -> float:
         return 0.0 if self.nominal else float(self.rng.uniform(-size, size))
@@ -257,24 +366,60 @@ class Variation:
             out.append((SceneObject(f"distractor_{k + 1}", OBJECT, size, BLUE), centre))
         return out
 
-    # the style of the performance: the nominal one for every variant, at its speed
+    # --- timing ----------------------------------------------------------------------
     def phase_speed(self, label: str) -> float:
-        return self.speed
+        """The speed factor of phase ``label`` (1 in the nominal timing)."""
+        lo, hi = self._speed_range
+        speed = float(self._timing_rng.uniform(max(lo, self.tempo / PHASE_SPREAD),
+                                               min(hi, self.tempo * PHASE_SPREAD)))
+        speed = 1.0 if self.nominal_timing else speed
+        self._speeds.append((label, speed))
+        return speed
 
     def pause(self, label: str, nominal: float) -> float:
-        return nominal / self.speed
+        """The seconds of pause ``label`` (``nominal`` in the nominal timing)."""
+        lo, hi = self._pause_ranges[int(self._timing_rng.integers(len(self._pause_ranges)))]
+        seconds = nominal if self.nominal_timing else float(self._timing_rng.uniform(lo, hi))
+        self._pauses.append((label, seconds))
+        return seconds
 
-    def uniform(self, lo: float, hi: float, nominal: float) -> float:
-        return nominal
+    # --- style -----------------------------------------------------------------------
+    def uniform(self, lo: float, hi: float, nominal: float, name: str | None = None) -> float:
+        """Uniform in [lo, hi] (``nominal`` in variant 0); kept in the style's motion
+        under ``name`` if given."""
+        value = float(self._style_rng.uniform(lo, hi))
+        value = nominal if self.nominal else value
+        if name:
+            self._motion[name] = value
+        return value
 
     def choice(self, options, nominal):
-        return nominal
+        value = options[int(self._style_rng.integers(len(options)))]
+        return nominal if self.nominal else value
 
-    def strokes(self, nominal: int) -> int:
-        return nominal
+    def stroke_count(self, nominal: int) -> int:
+        """2-6 strokes (``nominal`` in variant 0)."""
+        count = int(self._style_rng.integers(2, 7))
+        self.strokes = nominal if self.nominal else count
+        return self.strokes
 
     def approach(self) -> np.ndarray:
-        return APPROACH_FROM.copy()
+        """Where the reach starts relative to the grip: up 0.24-0.40 m, 0.26-0.36 m out,
+        from 35 degrees to the front to 5 degrees to the back of straight from the left
+        (APPROACH_FROM in variant 0: up 0.34 m, 0.32 m out, 18 degrees to the front)."""
+        height, out, azimuth = self._style_rng.uniform((0.24, 0.26, -35.0), (0.40, 0.36, 5.0))
+        azimuth = np.radians(azimuth)
+        drawn = np.array([-out * np.cos(azimuth), out * np.sin(azimuth), height])
+        self.offset = APPROACH_FROM.copy() if self.nominal else drawn
+        return self.offset
+
+    def style(self) -> Style:
+        return Style(timing=self.timing, tempo=self.tempo, pauses=tuple(self._pauses),
+                     speeds=tuple(self._speeds), side=self.side,
+                     approach=tuple(float(x) for x in self.offset), grip=self.grip,
+                     grip_height=float(self.grip_height), strokes=self.strokes,
+                     frequency=self.frequency, axis=self.axis,
+                     motion=tuple(sorted(self._motion.items())))
 
 
 def _mirrored(chor: Choreography, side: float) -> Choreography:
@@ -292,6 +437,10 @@ def _mirrored(chor: Choreography, side: float) -> Choreography:
 
 
 SIDE, TOP = "side", "top"   # how the hand grips: beside the object's -x face, or on its top
+# m: what the hand does not hold, and what it carries, keeps at least this far from what
+# it passes over (the table, the object under the one it grips): closer than the ESEC's
+# 1 cm, two bodies touch
+CLEAR = 0.012
 
 
 def _side_grasp(obj_centre, obj_size, hand_bottom: float):
@@ -316,7 +465,7 @@ def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) ->
     objects = tuple(objects) + tuple(o for o, _ in extra)
     rest = {**rest, **{o.name: c for o, c in extra}}
     chor = _mirrored(script.choreography(objects, rest, splits), v.side)
-    return BlockWorldAction(name, v.variant, objects, chor)
+    return BlockWorldAction(name, v.variant, objects, chor, v.style())
 
 
 def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6),
@@ -336,22 +485,31 @@ def _reach_and_grip(v: Variation, obj: str, obj_centre, obj_size, side_bottom,
     """The start of every action but the hide: come in from off view to the object and
     grip it, from its side with the hand's bottom ``side_bottom`` = (lowest, highest,
     nominal) above the table, or (where ``top``) from above, on its top."""
-    grip = v.choice((SIDE, TOP), SIDE) if top else SIDE
-    if grip == SIDE:
-        grasp = _side_grasp(obj_centre, obj_size, v.uniform(*side_bottom))
+    v.grip = v.choice((SIDE, TOP), SIDE) if top else SIDE
+    if v.grip == SIDE:
+        v.grip_height = v.uniform(*side_bottom)
+        grasp = _side_grasp(obj_centre, obj_size, v.grip_height)
     else:
+        v.grip_height = obj_centre[2] + 0.5 * obj_size[2]
         grasp = _top_grasp(obj_centre, obj_size)
-    offset = v.approach()
-    script = HandScript(grasp + offset, v)
-    script.phase("reach")
-    script.move_to(grasp, REACH_SECONDS * np.sqrt(np.linalg.norm(offset) / np.linalg.norm(APPROACH_FROM)))
+    script = _reach(v, grasp)
     script.hold("grasp", hold, grasp=obj)
     return script
 
 
+def _reach(v: Variation, grasp) -> HandScript:
+    """The hand comes in from off view (the variant's approach) to ``grasp``, in one
+    reach whose nominal duration grows with the square root of its length."""
+    offset = v.approach()
+    script = HandScript(grasp + offset, v)
+    script.phase("reach")
+    script.move_to(grasp, REACH_SECONDS * np.sqrt(np.linalg.norm(offset) / np.linalg.norm(APPROACH_FROM)))
+    return script
+
+
 def _release_and_leave(script: HandScript, obj: str, hold: float = RELEASE_PAUSE):
-    """Let go and leave: up and away from the object in one motion (up first whichever
-    way the hand gripped, so it clears what it let go of)."""
+    """Let go and leave: up and away from the object in one straight motion (rising from
+    its start, so the hand clears what it let go of, whichever way it gripped it)."""
     script.hold("release", hold, release=obj)
     script.phase("leave")
     script.move(LEAVE, LEAVE_SECONDS)
@@ -361,19 +519,19 @@ def _hand(): return SceneObject("hand", HAND, HAND_SIZE, RED)
 def _table(): return SceneObject("table", GROUND, TABLE_SIZE)
 
 
-def take_down(variant: int = 0) -> BlockWorldAction:
+def take_down(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Take down: a block resting on a larger one is lifted off and set on the table.
 
     Gripped from the side or from above."""
-    v = Variation("take_down", variant)
+    v = Variation("take_down", variant, timing)
     base_size = v.scale((0.07, 0.07, 0.04))
     top_size = v.scale((0.04, 0.04, 0.04))
     base = np.array([0.02 + v.jitter(0.03), v.jitter(0.02), 0.5 * base_size[2]])
     top = base + np.array([0.0, 0.0, 0.5 * (base_size[2] + top_size[2])])
     h = base_size[2]
-    s = _reach_and_grip(v, "top", top, top_size, (h + 0.008, h + 0.02, h + 0.015))
+    s = _reach_and_grip(v, "top", top, top_size, (h + CLEAR, h + 0.022, h + 0.015))
     s.phase("carry")
-    lift = v.uniform(0.02, 0.045, 0.03)
+    lift = v.uniform(0.02, 0.045, 0.03, "lift")
     _carry(s, (-0.14 + v.jitter(0.02), 0.0), lift, lift + h)
     _release_and_leave(s, "top")
     objects = (_hand(), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
@@ -381,18 +539,18 @@ def take_down(variant: int = 0) -> BlockWorldAction:
     return _action("take_down", v, s, objects, {"top": top, "base": base})
 
 
-def put_on_top(variant: int = 0) -> BlockWorldAction:
+def put_on_top(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Put on top: a block on the table is lifted and set on top of a larger one.
 
     Gripped from the side or from above."""
-    v = Variation("put_on_top", variant)
+    v = Variation("put_on_top", variant, timing)
     block_size = v.scale((0.04, 0.04, 0.04))
     base_size = v.scale((0.07, 0.07, 0.04))
     block = np.array([-0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * block_size[2]])
     base = np.array([0.08 + v.jitter(0.02), block[1] + v.jitter(0.005), 0.5 * base_size[2]])
-    s = _reach_and_grip(v, "block", block, block_size, (0.008, 0.02, 0.015))
+    s = _reach_and_grip(v, "block", block, block_size, (CLEAR, 0.022, 0.015))
     s.phase("carry")
-    lift = base_size[2] + v.uniform(0.015, 0.04, 0.025)
+    lift = base_size[2] + v.uniform(0.015, 0.04, 0.025, "clearance")
     _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
     _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
@@ -400,36 +558,38 @@ def put_on_top(variant: int = 0) -> BlockWorldAction:
     return _action("put_on_top", v, s, objects, {"block": block, "base": base})
 
 
-def shake(variant: int = 0) -> BlockWorldAction:
+def shake(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Shake: a block is lifted, shaken in the air and put back where it was.
 
     Gripped from the side or from above. A stroke is one there-and-back of ``amplitude``
-    (up, or to the right, from where the block is held, so that it never comes down on
-    the table) at the shake's frequency; a quicker shake is a smaller one."""
-    v = Variation("shake", variant)
+    at the shake's frequency, vertical (up from where the block is held, so that it never
+    comes down on the table) or horizontal (along the table, away from the approach
+    side); a quicker shake is a smaller one. The strokes are timed by the frequency, the
+    other phases by their speeds."""
+    v = Variation("shake", variant, timing)
     size = v.scale((0.045, 0.045, 0.045))
     block = np.array([0.0 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    s = _reach_and_grip(v, "block", block, size, (0.008, 0.02, 0.015))
+    s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015))
     s.phase("lift")
-    height = v.uniform(0.04, 0.08, 0.06)
-    s.move((0.0, 0.0, height), 1.1)
+    height = v.uniform(0.04, 0.08, 0.06, "lift")
+    s.move((0.0, 0.0, height), 0.9)
     amplitude = 0.04 + v.jitter(0.004)
     s.hold("before shaking", PHASE_PAUSE)
-    strokes = v.strokes(3)
-    frequency = v.uniform(1.0, 4.0, 2.0)                      # strokes per second
-    axis = v.choice(("vertical", "horizontal"), "vertical")
+    strokes = v.stroke_count(3)
+    frequency = v.frequency = v.uniform(1.0, 4.0, 2.0)        # strokes per second
+    axis = v.axis = v.choice(("vertical", "horizontal"), "vertical")
     amplitude *= min(1.0, 2.0 / frequency)
     there = amplitude * np.array((0.0, 0.0, 1.0) if axis == "vertical" else (1.0, 0.0, 0.0))
     half = 0.5 / frequency
     t = s.t
-    for _ in range(strokes):                  # timed by the frequency, not by a phase speed
+    for _ in range(strokes):
         s.moves.append(Submovement(t, t + half, tuple(there)))
         s.moves.append(Submovement(t + half, t + 2 * half, tuple(-there)))
         t += 2 * half
     s.t = t
     s.hold("after shaking", PHASE_PAUSE)
     s.phase("put back")
-    s.move((0.0, 0.0, -height), 1.2)
+    s.move((0.0, 0.0, -height), 1.0)
     _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, PURPLE))
     return _action("shake", v, s, objects, {"block": block})
@@ -445,15 +605,15 @@ def _rot_y(angle):
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def lay(variant: int = 0) -> BlockWorldAction:
+def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Lay: a tall standing block is lifted, turned a quarter turn and laid down.
 
     Gripped from the side only (turned about a grip on its top, the block would swing
     out from under the hand). Lift, turn and lowering are one motion: the turn starts as
     the block leaves the table, the lowering before the turn ends, and the hand lifts as
-    much as the turn needs (plus a margin of the variant's), since turning the block about
-    the hand swings its far bottom corner below where it started."""
-    v = Variation("lay", variant)
+    much as the turn needs plus a margin (1.2-3 cm), since turning the block about the
+    hand swings its far bottom corner below where it started."""
+    v = Variation("lay", variant, timing)
     size = v.scale((0.04, 0.04, 0.10))
     block = np.array([-0.04 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
     s = _reach_and_grip(v, "block", block, size, (0.035, 0.05, 0.05), top=False)
@@ -465,7 +625,7 @@ def lay(variant: int = 0) -> BlockWorldAction:
     offset = block - hand0
     end_z = 0.5 * size[0] + offset[0]
     lift_s, turn_at, turn_s, lower_at, lower_s = 1.0, 0.25, 2.0, 1.1, 1.5   # nominal
-    margin = v.uniform(0.003, 0.012, 0.006)
+    margin = v.uniform(CLEAR, 0.03, 0.02, "turn clearance")
     # the lowest point of block and hand over the motion, as a function of the lift:
     # lowest(t) = base(t) + lift * gain(t); the least lift keeps it above the table
     tau = np.linspace(0.0, lower_at + lower_s, 400)
@@ -485,33 +645,33 @@ def lay(variant: int = 0) -> BlockWorldAction:
     return _action("lay", v, s, objects, {"block": block})
 
 
-def push(variant: int = 0) -> BlockWorldAction:
+def push(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Push: the hand touches a block from the side and slides it along the table.
 
     From the side only (pushing is from the side)."""
-    v = Variation("push", variant)
+    v = Variation("push", variant, timing)
     size = v.scale((0.05, 0.05, 0.05))
     block = np.array([-0.06 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    s = _reach_and_grip(v, "block", block, size, (0.008, 0.02, 0.015), top=False)
+    s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015), top=False)
     s.phase("push")
-    s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 2.5)
+    s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 3.0)
     _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, size, ORANGE))
     return _action("push", v, s, objects, {"block": block})
 
 
-def uncover(variant: int = 0) -> BlockWorldAction:
+def uncover(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Uncover: a cover resting over a block is lifted off and set down beside it.
 
     Gripped from the side or from above (by its lid). The travel starts once the rim is
     on its way over the block's top (0.7 s into the rise, nominal): the cover's far wall
     is 9 mm from the block."""
-    v = Variation("uncover", variant)
+    v = Variation("uncover", variant, timing)
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])
-    s = _reach_and_grip(v, "cover", cover, COVER_SIZE, (0.012, 0.04, 0.02))
+    s = _reach_and_grip(v, "cover", cover, COVER_SIZE, (CLEAR, 0.04, 0.02))
     speed = s.phase("carry")
-    rise = BLOCK_SIZE[2] + v.uniform(0.02, 0.05, 0.03)
+    rise = BLOCK_SIZE[2] + v.uniform(0.02, 0.05, 0.03, "clearance")
     t0, _ = s.move((0.0, 0.0, rise), 1.2)
     s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, at=t0 + 0.7 / speed)
     s.move((0.0, 0.0, -rise), 1.5, overlap=0.5)
@@ -541,31 +701,31 @@ def _knife_and_bread(v: Variation):
     return knife, bread, pieces, objects
 
 
-def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
+def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
     """Shared by cut and chop: take the knife (from the side or from above), split the
     bread, put the knife down beside it."""
-    v = Variation(name, variant)
+    v = Variation(name, variant, timing)
     knife, bread, pieces, objects = _knife_and_bread(v)
-    s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, (0.008, 0.02, 0.015))
+    s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, (CLEAR, 0.022, 0.015))
     on_bread = BREAD_SIZE[2]                       # knife bottom on the bread's top
     to_bread = (bread[0] - knife[0], bread[1] - knife[1])
     s.phase("carry")
     if name == "cut":
         # over to the bread and down onto it in one arc, then saw back and forth along
         # the blade (a stroke: forth and back) until the bread gives way
-        clearance = v.uniform(0.01, 0.03, 0.02)
-        _carry(s, to_bread, on_bread + clearance, clearance, seconds=(1.1, 1.3, 1.3), overlap=0.5)
+        clearance = v.uniform(CLEAR, 0.03, 0.02, "clearance")
+        _carry(s, to_bread, on_bread + clearance, clearance, seconds=(1.0, 1.2, 1.2), overlap=0.5)
         s.hold("before sawing", PHASE_PAUSE)
         s.phase("saw")
-        length = v.uniform(0.03, 0.05, 0.04)
-        for _ in range(v.strokes(4)):
-            s.move((0.0, length, 0.0), 0.3)
-            s.move((0.0, -length, 0.0), 0.3)
+        length = v.uniform(0.03, 0.05, 0.04, "stroke length")
+        for _ in range(v.stroke_count(4)):
+            s.move((0.0, length, 0.0), 0.25)
+            s.move((0.0, -length, 0.0), 0.25)
         t_split = s.t
     else:
         # over the bread, the blade raised; then one quick blow down onto it, and the
         # bread gives way as the blade lands
-        height = v.uniform(0.025, 0.06, 0.035)
+        height = v.uniform(0.025, 0.06, 0.035, "blow height")
         _carry(s, to_bread, on_bread + height, 0.0, seconds=(1.1, 1.3, 1.3))
         s.hold("before the blow", PHASE_PAUSE)
         s.phase("blow")
@@ -573,48 +733,50 @@ def _cut_or_chop(name: str, variant: int) -> BlockWorldAction:
     s.hold("after splitting", PHASE_PAUSE)
     # lift the knife off the pieces, move it aside and lay it down
     s.phase("put down")
-    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.3, 1.3), overlap=0.5)
+    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.2, 1.2), overlap=0.5)
     _release_and_leave(s, "knife")
     rest = {"knife": knife, "bread": bread, **pieces}
     return _action(name, v, s, (_hand(), _table()) + objects, rest,
                    splits=(Split("bread", t_split, tuple(pieces)),))
 
 
-def cut(variant: int = 0) -> BlockWorldAction:
+def cut(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Cut: a thin knife block saws back and forth on a block until it splits in two."""
-    return _cut_or_chop("cut", variant)
+    return _cut_or_chop("cut", variant, timing)
 
 
-def chop(variant: int = 0) -> BlockWorldAction:
+def chop(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Chop: the knife comes down on the block in one stroke and splits it."""
-    return _cut_or_chop("chop", variant)
+    return _cut_or_chop("chop", variant, timing)
 
 
 STIR_RADIUS = 0.022
 STIR_SEGMENTS = 8   # chords per circle, each overlapping the next by half: a smooth circle
 
 
-def stir(variant: int = 0) -> BlockWorldAction:
+def stir(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Stir: a stick is put into an open container, circled inside it and taken out.
 
     Gripped from the side or from above (on its top end). A stroke is one circle about
     the bowl's centre, as one smooth motion (overlapping chords)."""
-    v = Variation("stir", variant)
+    v = Variation("stir", variant, timing)
     stick_size = (0.015, 0.015, 0.12)
     bowl_size = v.scale((0.09, 0.09, 0.035))
     stick = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * stick_size[2]])
     bowl = np.array([0.06 + v.jitter(0.02), stick[1] + v.jitter(0.005), 0.5 * bowl_size[2]])
-    s = _reach_and_grip(v, "stick", stick, stick_size, (0.03, 0.05, 0.038))
     inside = 0.012                                  # stick bottom above the table, in the bowl
-    lift = bowl_size[2] + v.uniform(0.01, 0.03, 0.015)
-    radius = v.uniform(0.016, 0.024, STIR_RADIUS)
+    # gripped from the side, the hand stays over the bowl's rim while the stick is in it
+    lowest = bowl_size[2] + CLEAR - inside
+    s = _reach_and_grip(v, "stick", stick, stick_size, (lowest, 0.05, 0.038))
+    lift = bowl_size[2] + v.uniform(CLEAR, 0.03, 0.015, "clearance")
+    radius = v.uniform(0.016, 0.024, STIR_RADIUS, "radius")
     s.phase("carry")
     _carry(s, (bowl[0] + radius - stick[0], bowl[1] - stick[1]), lift, lift - inside,
-           seconds=(1.1, 1.3, 1.3), overlap=0.5)
+           seconds=(1.0, 1.2, 1.2), overlap=0.5)
     s.hold("before stirring", PHASE_PAUSE)
     s.phase("stir")
-    strokes = v.strokes(3)
-    seg = 0.7 / STIR_SEGMENTS                        # nominal seconds per chord's half
+    strokes = v.stroke_count(3)
+    seg = 0.6 / STIR_SEGMENTS                        # nominal seconds per chord's half
     angles = np.linspace(0.0, 2 * np.pi * strokes, STIR_SEGMENTS * strokes + 1)
     t = s.t
     for a0, a1 in zip(angles[:-1], angles[1:]):
@@ -623,7 +785,7 @@ def stir(variant: int = 0) -> BlockWorldAction:
         t += seg / s.speed
     s.hold("after stirring", PHASE_PAUSE)
     s.phase("put down")
-    _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.0, 1.3, 1.3),
+    _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.0, 1.2, 1.2),
            overlap=0.5)
     _release_and_leave(s, "stick")
     objects = (_hand(), _table(), SceneObject("stick", OBJECT, stick_size, GREY),

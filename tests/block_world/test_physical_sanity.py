@@ -9,7 +9,9 @@ from esec_drake.block_world.actions import ACTIONS
 from tests.block_world.physics_check import grip_gaps, penetrations, rest_errors
 
 TOLERANCE = 1e-4  # m: the scripts meet exactly; this is rounding
-VARIANTS = (0, 1, 2, 5)
+# (timing, variant): the nominal and a few natural variants, and training and evaluation
+# ids of the study (systems/study/variants.py) in the train and shifted regimes
+CASES = [("natural", v) for v in (0, 1, 5, 13)] + [("train", 50000), ("shifted", 2), ("shifted", 100000)]
 
 
 def check(action):
@@ -21,7 +23,7 @@ def check(action):
     assert not gaps, f"the hand does not touch what it holds (m): {gaps}"
 
 
-@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("timing,variant", CASES)
 @pytest.mark.parametrize("name", sorted(ACTIONS))
-def test_script_is_physically_sensible(name, variant):
-    check(ACTIONS[name](variant))
+def test_script_is_physically_sensible(name, timing, variant):
+    check(ACTIONS[name](variant, timing=timing))
