@@ -37,7 +37,15 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
-from esec_drake.block_world.actions import ACTIONS, BOX, CONTAINER, COVER, WALL, BlockWorldAction
+from esec_drake.block_world.actions import (
+    ACTIONS,
+    BOX,
+    CONTAINER,
+    COVER,
+    TIMINGS,
+    WALL,
+    BlockWorldAction,
+)
 from esec_drake.block_world.scripted_motion import ScriptedMotion
 from esec_drake.diagrams.esec_pipeline import (
     PERCEPTIONS,
@@ -86,11 +94,14 @@ class BlockWorldScenario:
     ``camera`` is
     Drake's own ``CameraConfig`` (the ESEC's left/right/front/back are its axes);
     ``perception`` is "camera" (render depth + labels, segment) or "oracle" (boxes from
-    SceneGraph geometry, no rendering).
+    SceneGraph geometry, no rendering); ``timing`` is the range the variant's pauses and
+    phase speeds are drawn from (``esec_drake.block_world.actions.TIMINGS``: "natural",
+    "train" or "shifted").
     """
 
     action: str = "hide"
     variant: int = 0
+    timing: str = "natural"
     directives: str = "package://esec_models/block_world/table.dmd.yaml"
     perception: str = "camera"
     camera: CameraConfig = field(default_factory=CameraConfig)
@@ -201,7 +212,13 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
         raise ValueError(f"unknown action {scenario.action!r}; valid: {', '.join(sorted(ACTIONS))}")
     if scenario.perception not in PERCEPTIONS:
         raise ValueError(f"unknown perception {scenario.perception!r}; valid: {', '.join(PERCEPTIONS)}")
-    action = ACTIONS[scenario.action](scenario.variant)
+    if scenario.timing not in TIMINGS:
+        raise ValueError(f"unknown timing {scenario.timing!r}; valid: {', '.join(TIMINGS)}")
+    make = ACTIONS[scenario.action]
+    # "natural" is every action function's default: an action added elsewhere (a test's)
+    # that knows no timing regimes is still called as before
+    action = (make(scenario.variant) if scenario.timing == "natural"
+              else make(scenario.variant, timing=scenario.timing))
     frame_rate = scenario.camera.fps
 
     builder = DiagramBuilder()

@@ -1,8 +1,11 @@
 # The block world of the paper's VR study: the table, one camera in front of it, low
 # enough (27 degrees down) to see under a cover's rim until it is nearly down. The action
 # (and variant) is chosen on the command line: every block-world action uses this scene.
+# timing: where the variant's pauses and phase speeds are drawn from (natural, train or
+# shifted; esec_drake.block_world.actions.TIMINGS).
 action: hide
 variant: 0
+timing: natural
 directives: package://esec_models/block_world/table.dmd.yaml
 perception: camera
 camera:
