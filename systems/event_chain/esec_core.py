@@ -17,8 +17,8 @@ time still passes, so changes seen before are put into columns).
 Columns (docs/design.md section "Event chain columns"): the paper makes a new column
 whenever a relation changes. The 30 cells are computed every frame and each is
 debounced on its own: a new value that reverts within ``flicker_time`` is flicker and is
-dropped; one that persists is a change, dated at its onset (the first frame with the
-new value). Changes whose onsets lie within ``merge_window`` of the earliest one share a
+dropped; one that persists, or that gives way to a third value rather than reverting,
+is a change, dated at its onset (the first frame with the new value). Changes whose onsets lie within ``merge_window`` of the earliest one share a
 column, stamped with that earliest onset; a later change makes the next column. Nothing
 waits for the whole table to be quiet, so a grasp and the lift 0.1 s after it are two
 columns, and a motion during which some DSR cell keeps changing hides no event.
@@ -227,20 +227,28 @@ def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
     since, last_change = list(tracks.candidate_since), list(tracks.last_change)
     # the T/N cells come first, so a DSR cell below sees its pair's touching of this frame
     confirmed = []
+
+    def confirm(i, new_value, onset):
+        onset = _confirmed_onset(tracks, i, value[i], new_value, onset, last_change, since,
+                                 params)
+        confirmed.append((onset[0], onset[1], i, new_value))
+        value[i], last_change[i] = new_value, onset
+        candidate[i] = since[i] = None
+
     for i, c in enumerate(cells):
-        if c == value[i]:
+        if c == value[i]:  # back to the confirmed value: what came between was flicker
             candidate[i] = since[i] = None
             continue
+        if candidate[i] is not None and c != candidate[i]:
+            # the new value went on to a third one instead of reverting: it was a change
+            # (a knife that touches the bread and splits it at once: T, then X)
+            confirm(i, candidate[i], since[i])
         if c != candidate[i]:
             candidate[i], since[i] = c, now
         # A cell leaving U comes into being (its role was just given, its object first
         # seen): not a flicker to wait out.
         if value[i] == "U" or frame.t - since[i][0] >= params.flicker_time - _EPS:
-            onset = _confirmed_onset(tracks, i, value[i], c, since[i], last_change, since,
-                                     params)
-            confirmed.append((onset[0], onset[1], i, c))
-            value[i], last_change[i] = c, onset
-            candidate[i] = since[i] = None
+            confirm(i, c, since[i])
     pending = tracks.pending
     if confirmed:
         pending = tuple(sorted(pending + tuple(confirmed), key=lambda e: (e[0], e[2])))

@@ -440,6 +440,22 @@ def test_a_flicker_shorter_than_flicker_time_makes_no_column():
     assert [c.frame for c in esec.columns] == [0, 30, 37]
 
 
+def test_a_short_value_that_gives_way_to_another_is_a_change():
+    """A knife touches the cube for 3 frames and splits it (the cube is destroyed and
+    gone, X): the touch did not revert, so it is a change of its own, before the split."""
+    def make(k):
+        t = ON_TABLE | {("hand", "lid")}
+        if 60 <= k < 63:
+            t.add(("lid", "cube"))
+        gone = ("cube",) if k >= 63 else ()
+        return frame(k, t, destroyed=gone, hidden=gone)
+
+    esec = encode(make, 120)
+    assert esec.roles["2"] == "cube"
+    assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", "T", "X"]
+    assert [c.frame for c in esec.columns] == [0, 60, 63]
+
+
 def test_changes_within_the_merge_window_share_a_column():
     def make(lag):
         def f(k):
