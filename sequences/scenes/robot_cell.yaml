@@ -60,10 +60,9 @@ noise:
   seed: 0
 motion:
   average_speed: 0.09
-  min_piece_seconds: 1.2
+  min_piece_seconds: 0.0  # every piece at the average speed (the paper's rule)
   open_seconds: 1.6
-  close_seconds: 0.6
-  close_lead: 0.27
+  close_seconds: 0.6      # from the preshape, once the arm has arrived
   sample_spacing: 0.01
 grasp_tolerance: 0.015
 library: ""  # the template library PATH (as esec study --library); "": the committed one

@@ -58,21 +58,19 @@ def grasp_offset(name: str) -> np.ndarray:
 @dataclass
 class MotionParams:
     """Timing of the robot's motions: ``average_speed`` m/s of the hand along every
-    path piece (the paper: durations in proportion to path length), but no piece lasts
-    less than ``min_piece_seconds`` (a shorter stroke, like a shake's, would fall below
-    the ESEC's resolution: a column needs 0.5 s, a DSR a third of a second); the hand
-    takes ``open_seconds`` to open (the paper's slow hand) and ``close_seconds`` to close
-    from its preshape (see RobotPlan.aperture), starting ``close_lead`` seconds before the
-    hand slows down at the end of the approach (below SLOW_SPEED: from then on the ESEC
-    sees it as stable, and a touch must come first, or it makes a column of its own);
-    the grasp holds from when both have come to rest.
-    ``sample_spacing`` m between IK samples along a path."""
+    path piece (the paper: durations in proportion to path length), with no piece
+    shorter than ``min_piece_seconds`` (default 0: the paper's rule alone; the event
+    chain's columns need no minimum duration, and a 4.5 cm shake stroke at 0.09 m/s,
+    0.5 s, still outlasts the DSR's 1/3 s window); the hand takes ``open_seconds`` to
+    open (the paper's slow hand) and ``close_seconds`` to close from its preshape (see
+    RobotPlan.aperture) once the arm has arrived at the end of the approach; the grasp
+    holds from when the fingers have closed. ``sample_spacing`` m between IK samples
+    along a path."""
 
     average_speed: float = 0.09
-    min_piece_seconds: float = 1.2
+    min_piece_seconds: float = 0.0
     open_seconds: float = 1.6
     close_seconds: float = 0.6
-    close_lead: float = 0.27
     sample_spacing: float = 0.01
 
 
@@ -160,15 +158,14 @@ def replay(motion: str, start, goal, heading: float) -> tuple[np.ndarray, np.nda
 @dataclass(frozen=True)
 class Phase:
     """One phase of a plan: ``kind`` "move" (a Cartesian path) / "hold" / "close" /
-    "open"; ``motion`` names the DMP it comes from. A hand phase may start ``lead``
-    seconds before the arm's previous phase ends (the arm waits out the rest)."""
+    "open"; ``motion`` names the DMP it comes from. A hand phase starts when the arm's
+    previous phase ends, and the arm keeps still while it lasts."""
 
     kind: str
     motion: str
     positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     times: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the DMP's clock
     seconds: float = 0.0
-    lead: float = 0.0  # it starts this long before the previous phase ends
 
 
 @dataclass(frozen=True)
@@ -216,8 +213,7 @@ def plan_cartesian(action: str, targets: ActionTargets, boxes: dict, hand_start,
                          ("leave", release, hand_start)):
         phases += _pieces(motion, *replay(motion, a, b, heading))
         if motion == "approach":
-            phases.append(Phase("close", "close", seconds=params.close_seconds,
-                                lead=params.close_lead))
+            phases.append(Phase("close", "close", seconds=params.close_seconds))
         elif motion == action:
             phases.append(Phase("open", "open", seconds=params.open_seconds))
     width = float(object_size(obj)[0])
@@ -259,10 +255,9 @@ class RobotPlan:
         finger pads are apart, and how fast it changes (m/s). The hand opens wide only
         while it leaves; on the way in it preshapes to the object's width plus
         PRESHAPE_GAP on each side, as a reaching person's hand does (so the pads come
-        down close around the object, but not touching it); it closes to ``squeeze`` inside the faces, so that the
-        pads press on them, starting ``close_lead`` before the hand slows down at the end
-        of the approach so that the touch is seen as the hand settles (a pause before it
-        would be a column of its own in the ESEC)."""
+        down close around the object, but not touching it); once the arm has arrived at
+        the end of the approach it closes to ``squeeze`` inside the faces, so that the
+        pads press on them."""
         grasp, preshape = self.width - self.squeeze, self.width + 2.0 * PRESHAPE_GAP
         approach_end = self.phase_end("move", "approach")
         knots = ((0.0, OPEN_APERTURE),
@@ -288,7 +283,7 @@ class RobotPlan:
 
     def holds(self, t: float) -> bool:
         """Whether the hand holds the object at ``t``: from when the fingers have closed
-        and the arm has come to rest on it until the fingers start to open."""
+        on it (the arm has come to rest before) until the fingers start to open."""
         grasp = max(self.phase_end("close"), self.phase_end("move", "approach"))
         return grasp <= t < self.phase_start("open")
 
@@ -305,21 +300,10 @@ class RobotPlan:
         raise KeyError(kind)
 
 
-SLOW_SPEED = 0.03  # m/s: slower, the hand moves less than the ESEC's 1 cm in its 1/3 s window
-
-
-def _slow_from(t, clock_at_t, clock, points) -> float:
-    """When a timed piece's hand speed drops below SLOW_SPEED for good (the time the
-    ESEC starts to see it as stable). ``clock_at_t``: the DMP clock reached at ``t``."""
-    p = np.column_stack([np.interp(clock_at_t, clock - clock[0], points[:, i]) for i in range(3)])
-    speed = np.linalg.norm(np.gradient(p, t, axis=0), axis=1)
-    fast = np.flatnonzero(speed >= SLOW_SPEED)
-    return float(t[fast[-1]]) if fast.size else 0.0
-
-
 def time_plan(cartesian: CartesianPlan, solve_ik, time_path, q_start,
               params: MotionParams = MotionParams(), rate: float = 100.0) -> RobotPlan:
-    """IK and toppra for every piece of ``cartesian``; holds keep the arm still.
+    """IK and toppra for every piece of ``cartesian``; holds and hand phases keep the
+    arm still.
 
     A piece lasts its length over ``average_speed`` (at least ``min_piece_seconds``) and
     keeps its DMP's time course: toppra times the joint path over the DMP's clock with
@@ -330,9 +314,8 @@ def time_plan(cartesian: CartesianPlan, solve_ik, time_path, q_start,
     """
     q_now = np.asarray(q_start, float)
     times, qs, vs = [np.array([0.0])], [q_now[None, :]], [np.zeros((1, q_now.size))]
-    phases, t, settling = [], 0.0, 0.0
+    phases, t = [], 0.0
     for phase in cartesian.phases:
-        lead = phase.lead
         if phase.kind == "move":
             clock, points = sample_path(phase.times, phase.positions, params.sample_spacing)
             q_path = solve_ik(points, q_now)
@@ -342,25 +325,18 @@ def time_plan(cartesian: CartesianPlan, solve_ik, time_path, q_start,
             n = max(2, int(np.ceil(timed.duration * rate)) + 1)
             local = np.linspace(0.0, timed.duration, n)[1:]
             times.append(t + local)
-            states = np.atleast_2d(timed.value(local))
-            qs.append(states[:, :q_now.size])
+            qs.append(np.atleast_2d(timed.value(local))[:, :q_now.size])
             vs.append(np.atleast_2d(timed.velocity(local))[:, :q_now.size])
             q_now = qs[-1][-1]
             seconds = timed.duration
-            settling = seconds - _slow_from(local, states[:, q_now.size], clock, points)
-        else:
-            if phase.kind == "close":
-                lead += settling  # counted from when the hand slows down, not stops
-            seconds = max(phase.seconds - lead, 0.0)   # the arm holds still meanwhile
+        else:   # a hold or a hand phase: the arm keeps still meanwhile
+            seconds = phase.seconds
             if seconds > 0.0:
                 n = max(2, int(np.ceil(seconds * rate)) + 1)
                 local = np.linspace(0.0, seconds, n)[1:]
                 times.append(t + local)
                 qs.append(np.repeat(q_now[None, :], local.size, axis=0))
                 vs.append(np.zeros((local.size, q_now.size)))
-            phases.append((phase.kind, phase.motion, t - lead, t - lead + phase.seconds))
-            t += seconds
-            continue
         phases.append((phase.kind, phase.motion, t, t + seconds))
         t += seconds
     return RobotPlan(cartesian.action, cartesian.object, cartesian.width, cartesian.goal,

@@ -107,27 +107,23 @@ DEMONSTRATIONS = {
     # take down: just off the box it rests on (straight up first, so it is seen apart
     # from the box as soon as it is seen moving), across and down onto the table
     "take_down": (_arc((-0.15, 0.0), CLEARANCE, CLEARANCE + BOX_HEIGHT, travel_from=0.8),),
-    # put on top: up over the box and down onto its top in one arc, without a level
-    # stretch (the block would be seen hanging still) and with a short, brisk last
-    # descent (a slow one would be seen as a stop before the block lands)
+    # put on top: up over the box and down onto its top in one arc, as a person puts
+    # something down (no level stretch, no stop in the air)
     "put_on_top": (Move((((0.0, 0.0, BOX_HEIGHT + 0.02), 0.0, 1.2), ((0.18, 0.0, 0.0), 0.0, 1.6),
                          ((0.0, 0.0, -0.02), 1.0, 0.7))),),
     # hide: the box's rim rises over the block and travels over it; the box is lowered
     # over the block slowly and carefully, the lowering starting before the lift and
-    # the travel end (no stop in the air, as the block world's human hide), so the
-    # camera sees the block under the rim, and the box over it, for longer than a
-    # column needs (timings chosen so that the rim clears the block by 13 mm, the box
-    # never hangs still in the air, and it is over the block, lower than the 2 cm that
-    # counts as enclosing touch, for about a second). The travel starts 0.2 s into the
-    # rise: the box then reaches the block 0.7 s after it leaves the table, two columns
-    # apart (the block world's hide: 0.8 s); started with the rise, the two fell within
-    # one column, which the SEC (T/N rows only) read as an uncover's first change.
-    "hide": (Move((((0.0, 0.0, 0.05 + CLEARANCE), 0.0, 1.0), ((0.22, 0.0, 0.0), 0.2, 1.2),
-                   ((0.0, 0.0, -(0.05 + CLEARANCE)), 0.7, 2.8))),),
+    # the travel end (one blended arc, no stop in the air, as the block world's human
+    # hide). Geometry: the rim clears the block by about 5 mm, and the box is over the
+    # block, lower than the 2 cm that counts as enclosing touch, for about a second
+    # before the camera loses the block under its rim (the touch must outlast the
+    # chain's 0.2 s flicker time to be an event before the block reads A).
+    "hide": (Move((((0.0, 0.0, 0.05 + CLEARANCE), 0.0, 1.0), ((0.22, 0.0, 0.0), 0.0, 1.2),
+                   ((0.0, 0.0, -(0.05 + CLEARANCE)), 0.5, 2.8))),),
     # push: slide the object along the table
     "push": (Move((((0.12, 0.0, 0.0), 0.0, 2.5),)),),
-    # shake: lift, one slow deliberate shake (strokes timed on their own, each lasting at
-    # least MotionParams.min_piece_seconds, as in the block world's shake), put it back
+    # shake: lift, one deliberate shake (down and back up, each half timed on its own:
+    # a path that stops and turns back is not one spline), put it back
     "shake": (Move((((0.0, 0.0, 0.06), 0.0, 1.3),)), Hold(0.4),
               Move((((0.0, 0.0, -0.045), 0.0, 1.3),)), Hold(0.3),
               Move((((0.0, 0.0, 0.045), 0.0, 1.3),)), Hold(0.3),

@@ -62,9 +62,9 @@ def cartesian(action, heading=0.0):
 
 
 @functools.cache
-def timed(action, start=None, close_lead=None):
+def timed(action, start=None):
     hand = HAND_HOME[0.0] if start is None else np.array(start)
-    params = ra.MotionParams() if close_lead is None else ra.MotionParams(close_lead=close_lead)
+    params = ra.MotionParams()
     plan = ra.plan_cartesian(action, TARGETS[action], boxes(), hand, 0.0, params)
     return plan, ra.time_plan(plan, fake_ik, fake_time_path, np.r_[hand, 0, 0, 0, 0], params)
 
@@ -203,7 +203,6 @@ def test_phases_in_order(action, heading):
         np.testing.assert_allclose(a.positions[-1], b.positions[0], atol=3e-4)
     close = plan.phases[1]
     assert close.seconds == ra.MotionParams().close_seconds
-    assert close.lead == ra.MotionParams().close_lead
     assert plan.phases[-2].seconds == ra.MotionParams().open_seconds
 
 
@@ -305,14 +304,12 @@ def test_closure_and_holds(action):
 def test_aperture_continuous_for_a_short_approach(start):
     _, plan = timed("shake", start=start)
     assert plan.phase_end("move", "approach") < 3.0
-    _, a, _ = sampled(plan)
-    assert np.abs(np.diff(a)).max() < 2e-4
-
-
-def test_aperture_continuous_for_a_short_approach_and_a_long_close_lead():
-    _, plan = timed("shake", start=(0.0, -0.13, 0.12), close_lead=1.5)
-    _, a, _ = sampled(plan)
-    assert np.abs(np.diff(a)).max() < 2e-4
+    dt = 1e-3
+    _, a, rate = sampled(plan, dt)
+    # no jump: every 1 ms step is what the aperture's own (finite) rate allows, even
+    # when the approach is so short (0.28 s) that the hand preshapes in 0.14 s
+    assert np.abs(np.diff(a)).max() <= 1.01 * np.abs(rate).max() * dt + 1e-12
+    assert np.abs(np.diff(a)).max() < 1e-3
 
 
 def test_close_lasts_close_seconds():
@@ -342,21 +339,20 @@ def test_time_plan_durations_and_holds(action):
             length = np.linalg.norm(np.diff(phase.positions, axis=0), axis=1).sum()
             wanted = max(length / params.average_speed, params.min_piece_seconds)
             assert t1 - t0 >= 0.98 * wanted, (motion, t1 - t0, wanted)
-            assert t1 - t0 <= 1.10 * wanted, (motion, t1 - t0, wanted)
+            # (plus the DMP clock's ramps from and to rest, 1/CLOCK_ACCELERATION, which
+            # tell in a short piece such as a 0.5 s shake stroke)
+            assert t1 - t0 <= 1.10 * wanted + 1.0 / CLOCK_ACCELERATION, (motion, t1 - t0, wanted)
             # the (fake) arm follows the Cartesian piece from its start to its end
             np.testing.assert_allclose(plan.q[inside][-1, :3], phase.positions[-1], atol=1e-6)
         else:
-            # a hand phase lasts its own length and starts at least its lead before the
-            # arm's previous phase ends; the arm then keeps still for what is left of it
-            lead = arm_t - t0
-            assert lead >= phase.lead - 1e-12
+            # a hold or hand phase lasts its own length and starts when the arm's
+            # previous phase ends; the arm keeps still while it lasts
+            assert t0 == pytest.approx(arm_t)
             assert t1 - t0 == pytest.approx(phase.seconds)
-            arm_end = max(arm_t, t1)
-            still = (plan.times >= arm_t - 1e-9) & (plan.times <= arm_end + 1e-9)
+            still = (plan.times >= t0 - 1e-9) & (plan.times <= t1 + 1e-9)
             assert still.sum() >= 1
             assert np.ptp(plan.q[still], axis=0).max() < 1e-12, kind
-            assert np.all(plan.v[still & (plan.times > arm_t + 1e-9)] == 0.0)
-            t1 = arm_end
+            assert np.all(plan.v[still & (plan.times > t0 + 1e-9)] == 0.0)
         arm_t = t1
     # the arm at rest at the end, back where it started
     np.testing.assert_allclose(plan.q[-1, :3], HAND_HOME[0.0], atol=1e-6)
@@ -364,20 +360,20 @@ def test_time_plan_durations_and_holds(action):
 
 
 @pytest.mark.parametrize("action", ["take_down", "hide", "shake"])
-def test_time_plan_close_starts_before_the_hand_slows_down(action):
-    """The close starts close_lead before the hand's speed drops below SLOW_SPEED at the
-    end of the approach (for good) and lasts close_seconds; the action's move starts
-    when both the approach and the close are over."""
+def test_time_plan_close_starts_when_the_arm_has_arrived(action):
+    """The close starts when the approach's move ends (the arm has arrived, at rest) and
+    lasts close_seconds, the arm still meanwhile; the action's move starts when the
+    close is over, and the grasp holds from then on."""
     params = ra.MotionParams()
     _, plan = timed(action)
     approach_end = plan.phase_end("move", "approach")
-    speed = np.linalg.norm(plan.v[:, :3], axis=1)    # fake IK: the hand's velocity
-    fast = np.flatnonzero((speed >= ra.SLOW_SPEED) & (plan.times <= approach_end))
-    slow_from = plan.times[fast[-1]]
-    assert slow_from < approach_end - 0.5
-    assert plan.phase_start("close") == pytest.approx(slow_from - params.close_lead, abs=0.02)
-    assert plan.phase_end("close") == pytest.approx(plan.phase_start("close") + params.close_seconds)
-    assert plan.phase_start("move", action) == pytest.approx(max(approach_end, plan.phase_end("close")))
+    assert plan.phase_start("close") == pytest.approx(approach_end)
+    at_arrival = np.argmin(np.abs(plan.times - approach_end))
+    np.testing.assert_allclose(plan.v[at_arrival], 0.0, atol=1e-9)
+    assert plan.phase_end("close") == pytest.approx(approach_end + params.close_seconds)
+    assert plan.phase_start("move", action) == pytest.approx(plan.phase_end("close"))
+    assert not plan.holds(plan.phase_end("close") - 1e-6)
+    assert plan.holds(plan.phase_end("close") + 1e-6)
     assert plan.phase_end("open") - plan.phase_start("open") == pytest.approx(params.open_seconds)
 
 

@@ -188,7 +188,7 @@ def test_running_then_done(setup):
     """A fast plan played back: running (with its phases in sim time), the hand closing
     and holding in between, done at its end with the arm held at the plan's last q."""
     params = MotionParams(average_speed=3.0, min_piece_seconds=0.05, open_seconds=0.3,
-                          close_seconds=0.3, close_lead=0.2)
+                          close_seconds=0.3)
     source, simulator, context = standalone(setup, command(setup), setup.observations, params)
     simulator.AdvanceTo(0.01)
     status = source.GetOutputPort("status").Eval(context)
