@@ -79,7 +79,12 @@ from esec_drake.study.reports import format_shifted, format_sweep, format_table,
 from esec_drake.study.variants import TRAIN_OFFSET, available_actions, eval_variants, train_variants
 
 PERCEPTIONS = ("camera", "oracle")  # diagrams.esec_pipeline's, without importing Drake
-TEMPLATES_PER_CLASS = 20
+# The libraries' prediction rule (docs/design.md section "Prediction"): every training
+# chain is a template; a class is as similar as its NEIGHBOURS most similar templates
+# (the block world's demonstrators grip from the side or from above, carry high or
+# low); calibration lets a wrong prediction cost ERROR_COST unknown ones.
+NEIGHBOURS = 2
+ERROR_COST = 8.0
 SWEEP = ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (4.0, 0.0), (2.0, 0.05))  # (sigma mm, dropout)
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
@@ -94,9 +99,9 @@ def parse_args(argv):
                                 description=__doc__.split("\n\n")[0])
     p.add_argument("--variants", type=int, default=30,
                    help="evaluation variants per action (ids seed*100000 + 0..N-1; default 30)")
-    p.add_argument("--train", type=int, default=20,
-                   help="training variants per action for --build-library "
-                        "(ids 50000 + seed*100000 + 0..N-1; default 20)")
+    p.add_argument("--train", type=int, default=50,
+                   help="training variants per action for --build-library, every one a "
+                        "template (ids 50000 + seed*100000 + 0..N-1; default 50)")
     p.add_argument("--seed", type=int, default=0, help="variant and template seed (default 0)")
     p.add_argument("--perception", default="oracle", help="oracle (default) or camera")
     p.add_argument("--noise-mm", type=float, default=0.0, help="camera depth noise sigma, mm")
@@ -167,7 +172,8 @@ def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
     libraries, files = {}, library_paths(args.library)
     for mode in MODES:
         start = time.perf_counter()
-        libraries[mode] = calibrate(chains, mode, TEMPLATES_PER_CLASS, args.seed, meta)
+        libraries[mode] = calibrate(chains, mode, args.train, args.seed, meta,
+                                    neighbours=NEIGHBOURS, error_cost=ERROR_COST)
         save_library(libraries[mode], files[mode])
         cal = libraries[mode].meta.get("calibration", {})
         print(f"{mode.upper()} library: high {libraries[mode].high:g}, gap {libraries[mode].gap:g}, "

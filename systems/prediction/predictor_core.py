@@ -65,15 +65,23 @@ def mode_chain(esec: Esec, mode: str) -> Esec:
     return esec.sec() if mode == "sec" else esec
 
 
-def _class_means(sims: np.ndarray, bounds: tuple, skip: int | None = None) -> np.ndarray:
+def _class_means(sims: np.ndarray, bounds: tuple, skip: int | None = None,
+                 neighbours: int = 0) -> np.ndarray:
     """Per-class mean over template rows ``bounds[c]:bounds[c + 1]`` of ``sims`` (n_t, ...);
-    ``skip`` leaves one template row out (leave-one-out); an empty class is NaN."""
+    with ``neighbours`` k > 0 only over the class's k most similar templates; ``skip``
+    leaves one template row out (leave-one-out); an empty class is NaN."""
     out = []
     for c in range(len(bounds) - 1):
         rows = np.arange(bounds[c], bounds[c + 1])
         if skip is not None:
             rows = rows[rows != skip]
-        out.append(sims[rows].mean(axis=0) if len(rows) else np.full(sims.shape[1:], np.nan))
+        if not len(rows):
+            out.append(np.full(sims.shape[1:], np.nan))
+            continue
+        values = sims[rows]
+        if 0 < neighbours < len(rows):
+            values = -np.partition(-values, neighbours - 1, axis=0)[:neighbours]
+        out.append(values.mean(axis=0))
     return np.array(out)
 
 
@@ -108,9 +116,13 @@ class TemplateLibrary:
     """Templates of known actions and the prediction thresholds (percent).
 
     ``templates`` maps each class of ``classes`` to its template chains, stored as full
-    ESECs (in SEC mode they are reduced with ``Esec.sec()`` when compared). ``meta`` says
-    how the library was built (seed, variants, perception, calibration figures...); it
-    must be JSON-serialisable to be saved.
+    ESECs (in SEC mode they are reduced with ``Esec.sec()`` when compared). A class's
+    similarity is the mean over its templates (the paper's), or with ``neighbours`` k > 0
+    over its k most similar templates: a class demonstrated in several styles (a grip
+    from the side or from above, a carry high or low) is then as near as its nearest
+    demonstrations, not the average of all. ``meta`` says how the library was built
+    (seed, variants, perception, calibration figures...); it must be JSON-serialisable
+    to be saved.
     """
 
     mode: str
@@ -120,6 +132,7 @@ class TemplateLibrary:
     low: float
     meta: dict = field(default_factory=dict)
     gap: float = 0.0
+    neighbours: int = 0
 
     def __post_init__(self):
         _check_mode(self.mode)
@@ -138,6 +151,9 @@ class TemplateLibrary:
             raise ValueError(f"high/low: need low < high, got high={self.high}, low={self.low}")
         if not float(self.gap) >= 0:
             raise ValueError(f"gap: need gap >= 0, got {self.gap}")
+        if isinstance(self.neighbours, bool) or not isinstance(self.neighbours, int) \
+                or self.neighbours < 0:
+            raise ValueError(f"neighbours: need an integer >= 0, got {self.neighbours!r}")
 
     @functools.cached_property
     def arrays(self) -> _Arrays:
@@ -158,7 +174,8 @@ class TemplateLibrary:
     # --- JSON
     def to_json(self) -> dict:
         return {"format": LIBRARY_FORMAT, "mode": self.mode, "high": float(self.high),
-                "low": float(self.low), "gap": float(self.gap), "meta": self.meta,
+                "low": float(self.low), "gap": float(self.gap),
+                "neighbours": int(self.neighbours), "meta": self.meta,
                 "templates": {c: [e.to_json() for e in self.templates[c]] for c in self.classes}}
 
     @staticmethod
@@ -181,6 +198,9 @@ class TemplateLibrary:
         gap = data.get("gap", 0.0)
         if isinstance(gap, bool) or not isinstance(gap, (int, float)) or not gap >= 0:
             raise bad("gap", f"expected a number >= 0, got {gap!r}")
+        neighbours = data.get("neighbours", 0)
+        if isinstance(neighbours, bool) or not isinstance(neighbours, int) or neighbours < 0:
+            raise bad("neighbours", f"expected an integer >= 0, got {neighbours!r}")
         meta = data.get("meta", {})
         if not isinstance(meta, dict):
             raise bad("meta", f"expected an object, got {type(meta).__name__}")
@@ -209,7 +229,7 @@ class TemplateLibrary:
         if values["low"] >= values["high"] and not gap > 0:
             raise bad("low", f"need low < high, got low={values['low']}, high={values['high']}")
         return TemplateLibrary(data["mode"], tuple(templates), templates, values["high"],
-                               values["low"], meta, float(gap))
+                               values["low"], meta, float(gap), neighbours)
 
     @staticmethod
     def load(path) -> "TemplateLibrary":
@@ -293,7 +313,8 @@ def advance(library: TemplateLibrary, state: PredictState, esec: Esec) -> Predic
         codes = encode_columns((col,), library.mode, arr.vocab)
         sums = sums + column_diffs(arr.padded, codes, compared)[:, 0]
         compared += 1
-        means = _class_means(sims_from_sums(sums, compared), arr.bounds)
+        means = _class_means(sims_from_sums(sums, compared), arr.bounds,
+                             neighbours=library.neighbours)
         sims_log.append({c: float(m) for c, m in zip(library.classes, means)})
         best = _decide(means, library.high, library.low, library.gap)
         if best is not None:
@@ -338,7 +359,8 @@ def _loo_curves(library: TemplateLibrary, training: dict, chosen: dict):
             codes = encode_columns(mode_chain(esec, library.mode).columns, library.mode, arr.vocab)
             k = np.arange(1, len(codes) + 1)
             sims = sims_from_sums(np.cumsum(column_diffs(arr.padded, codes, 0), axis=1), k)
-            means = _class_means(sims, arr.bounds, skip=row_of.get((name, i)))  # (n_c, K)
+            means = _class_means(sims, arr.bounds, skip=row_of.get((name, i)),
+                                 neighbours=library.neighbours)  # (n_c, K)
             filled = np.where(np.isnan(means), -np.inf, means)
             best = np.argmax(filled, axis=0)
             top = filled[best, np.arange(len(k))]
@@ -381,7 +403,8 @@ def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray, relative: bool =
 
 def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: int = 20,
               seed: int = 0, meta: dict | None = None, highs=None, lows=None,
-              rule: str = "gap") -> TemplateLibrary:
+              rule: str = "gap", neighbours: int = 0,
+              error_cost: float | None = None) -> TemplateLibrary:
     """Build a library from training chains and calibrate its thresholds.
 
     Templates: per class, ``templates_per_class`` chains drawn without replacement with
@@ -400,6 +423,10 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
       3. the mean relative prediction column, (column + 1) / columns (unknown = 1),
       4. then, among the pairs equal on 1-3, the one nearest their centre (mean high,
          mean low), so that a new variant has room on both sides of both thresholds.
+    With ``error_cost`` c, 1 and 2 become one cost, c x wrong + unknown: with many varied
+    training chains, the one hardest pair of chains would otherwise set the thresholds
+    so high that most new ones stay unknown. ``neighbours`` is the library's (see
+    ``TemplateLibrary``).
     The outcome is kept in ``meta["calibration"]`` (errors, unknown, mean relative
     column, grid, leave-one-out), with the seed, templates_per_class and the training
     counts, merged over the caller's ``meta``.
@@ -417,7 +444,8 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     if lows is None:
         lows = np.arange(0.5, 40.01, 0.5) if relative else np.arange(0.0, 100.0)
     lows = np.asarray(lows, float)
-    probe = TemplateLibrary(mode, tuple(training), templates, 100.0, 0.0)
+    probe = TemplateLibrary(mode, tuple(training), templates, 100.0, 0.0,
+                            neighbours=neighbours)
     wrong, unknown, position = _grid_outcomes(_loo_curves(probe, training, chosen), highs,
                                               lows, relative)
     hh, ll = np.meshgrid(highs, lows, indexing="ij")
@@ -426,7 +454,11 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
         raise ValueError("highs/lows: the grid has no pair with low < high")
     # 1-3 lexicographically; among the pairs that do equally well, the one nearest their
     # centre, so that a new variant has room on both sides of both thresholds
-    score = np.stack([wrong[valid], unknown[valid], np.round(position[valid], 12)], axis=1)
+    if error_cost is None:
+        score = np.stack([wrong[valid], unknown[valid], np.round(position[valid], 12)], axis=1)
+    else:  # a wrong prediction costs error_cost unknown ones
+        score = np.stack([error_cost * wrong[valid] + unknown[valid],
+                          np.round(position[valid], 12)], axis=1)
     order = np.lexsort(score.T[::-1])
     optimal = np.all(score == score[order[0]], axis=1)
     h_opt, l_opt = hh[valid][optimal], ll[valid][optimal]
@@ -437,6 +469,7 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     info = dict(meta or {})
     info.update({
         "seed": seed, "templates_per_class": templates_per_class, "mode": mode,
+        "neighbours": neighbours,
         "training": {name: len(chains) for name, chains in training.items()},
         "templates_chosen": {name: chosen[name] for name in training},
         "calibration": {"rule": "leave-one-out grid search: min errors, min unknown, "
@@ -449,8 +482,8 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     })
     if relative:
         info["calibration"]["rule"] = info["calibration"]["rule"].replace("grid search", "grid search (high, gap)")
-        return TemplateLibrary(mode, tuple(training), templates, h, 100.0, info, l)
-    return TemplateLibrary(mode, tuple(training), templates, h, l, info)
+        return TemplateLibrary(mode, tuple(training), templates, h, 100.0, info, l, neighbours)
+    return TemplateLibrary(mode, tuple(training), templates, h, l, info, 0.0, neighbours)
 
 
 # ----------------------------------------------------------------------------- oracle

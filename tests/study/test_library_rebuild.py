@@ -22,7 +22,7 @@ import os
 
 import pytest
 
-from esec_drake.cli.study import TEMPLATES_PER_CLASS, main
+from esec_drake.cli.study import ERROR_COST, NEIGHBOURS, main
 from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths, load_library
 from esec_drake.prediction.predictor_core import MODES, calibrate
 from esec_drake.study.chain_cache import ChainSource
@@ -49,7 +49,8 @@ def check_thresholds(built, lib, mode):
 def test_reduced_rebuild_gives_the_committed_templates_and_thresholds(tmp_path):
     libs = committed()
     meta = libs["esec"].meta
-    assert meta["train_per_class"] == TEMPLATES_PER_CLASS == meta["templates_per_class"]
+    assert meta["train_per_class"] == meta["templates_per_class"]  # every one a template
+    assert libs["esec"].neighbours == NEIGHBOURS
     variants = train_variants(meta["seed"], meta["train_per_class"])
     assert [variants[0], variants[-1]] == meta["train_variants"]
     with ChainSource(str(tmp_path), 2) as source:
@@ -61,7 +62,8 @@ def test_reduced_rebuild_gives_the_committed_templates_and_thresholds(tmp_path):
         lib = libs[mode]
         training = {name: list(rebuilt[name]) if name in rebuilt else list(lib.templates[name])
                     for name in lib.classes}
-        built = calibrate(training, mode, TEMPLATES_PER_CLASS, meta["seed"], {})
+        built = calibrate(training, mode, meta["train_per_class"], meta["seed"], {},
+                          neighbours=NEIGHBOURS, error_cost=ERROR_COST)
         assert built.meta["templates_chosen"] == lib.meta["templates_chosen"], mode
         check_thresholds(built, lib, mode)
 
