@@ -41,11 +41,6 @@ def test_variants_keep_the_event_structure(action, chains):
         assert 6.0 < esec.tot < 26.0
 
 
-# The committed libraries (libraries/) were built from the chains of the scripts before
-# each variant drew its own timing and style (and before the event-faithful columns):
-# they are rebuilt with `esec study --build-library`; then this mark goes.
-@pytest.mark.xfail(reason="the committed libraries predate the varied scripts; rebuild them",
-                   strict=False)
 @pytest.mark.parametrize("action", sorted(ACTIONS))
 def test_variants_are_recognised_by_the_committed_library(action, chains, library):
     for v, esec in chains(action).items():

@@ -330,6 +330,36 @@ def test_templates_are_a_seeded_choice():
     assert len(seeds) > 1
 
 
+# ----------------------------------------------------------------------------- neighbours
+
+
+def test_a_class_of_two_styles_is_as_near_as_its_nearest_templates():
+    """A class demonstrated in two styles: with the mean over all its templates the
+    observed chain (one of the styles) is only halfway similar; with neighbours = 2 it is
+    as similar as its own style's templates."""
+    put = base("put")
+    other_style = [column(k, {**GRASP, **SET_C}) for k in range(5)]
+    templates = {"put": (chain(*put), chain(*put), chain(*other_style), chain(*other_style)),
+                 "push": (chain(*base("push")),)}
+    mean = TemplateLibrary("esec", ("put", "push"), templates, 100.0, 0.0)
+    near = TemplateLibrary("esec", ("put", "push"), templates, 100.0, 0.0, neighbours=2)
+    observed = chain(*put)
+    assert pc.predict(near, observed).similarities[-1]["put"] == pytest.approx(100.0)
+    assert pc.predict(mean, observed).similarities[-1]["put"] < 90.0
+    with pytest.raises(ValueError):
+        TemplateLibrary("esec", ("put", "push"), templates, 100.0, 0.0, neighbours=-1)
+
+
+def test_an_error_cost_trades_wrong_predictions_against_unknown_ones():
+    """Calibrated lexicographically a library avoids every training error whatever the
+    unknowns; with an error cost it may accept an error that saves more unknowns."""
+    strict = pc.calibrate(TRAINING, "esec")
+    costed = pc.calibrate(TRAINING, "esec", error_cost=0.5)
+    s, c = strict.meta["calibration"], costed.meta["calibration"]
+    assert 0.5 * c["errors"] + c["unknown"] <= 0.5 * s["errors"] + s["unknown"]
+    assert c["unknown"] <= s["unknown"]
+
+
 # ----------------------------------------------------------------------------- save / load
 
 def test_save_load_round_trip(tmp_path):
@@ -338,7 +368,8 @@ def test_save_load_round_trip(tmp_path):
     save_library(lib, str(path))
     data = json.loads(path.read_text())
     assert data["format"] == "esec-library/1" and data["mode"] == "sec"
-    assert set(data) == {"format", "mode", "high", "low", "gap", "meta", "templates"}
+    assert set(data) == {"format", "mode", "high", "low", "gap", "neighbours", "meta",
+                         "templates"}
     assert data["templates"]["put"][0]["format"] == "esec/1"
     back = TemplateLibrary.load(path)
     assert back == lib
