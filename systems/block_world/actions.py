@@ -148,9 +148,10 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Hide: the hand grips the cover low on its side, arcs it over the small block and
     lowers it until it rests on the table; the block disappears under it (A).
 
-    Gripped from the side only, low (the paper's Figure 1). The grip is low so that the
-    hand stays within the near distance (10 cm) of the table while it carries the cover,
-    as in Figure 1 (H,G is Ab throughout C1-C5): a variant's grip height (2.8-4.2 cm)
+    Gripped low on its side (the paper's Figure 1, and variant 0) or, in other variants,
+    on its top, as a person (or a robot) may take a cup upside down. The side grip is low
+    so that the hand stays within the near distance (10 cm) of the table while it carries
+    the cover, as in Figure 1 (H,G is Ab throughout C1-C5): a variant's grip height (2.8-4.2 cm)
     and the rim's clearance over the block (at least what the arc needs to clear it, and
     1.8 cm; at most 3 cm) are drawn so that it does. The cover rises and travels
     over the block in one arc (the travel starts with the rise), the lowering starts
@@ -170,11 +171,16 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     room = NEAR_DISTANCE - 0.003 - BLOCK_SIZE[2]          # for the grip height plus the clearance
     bottom = v.uniform(0.028, min(0.042, room - need), GRIP_HEIGHT)
     clearance = v.uniform(need, max(need, min(0.03, room - bottom)), LIFT_CLEARANCE, "lift clearance")
-    grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * COVER_SIZE[2]])
-    grasp = cover + grip                                   # hand centre on the cover's -x side
+    v.grip = v.choice((SIDE, TOP), SIDE)
+    if v.grip == SIDE:
+        grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * COVER_SIZE[2]])
+        v.grip_height = bottom
+    else:  # on the cover's top, as a robot's hand does
+        grip = _top_grasp(np.zeros(3), COVER_SIZE)
+        v.grip_height = COVER_SIZE[2]
+    grasp = cover + grip                                   # hand centre at its grip
     over = block[:2] + grip[:2]                            # hand xy with the cover on the block
     lift = BLOCK_SIZE[2] + clearance
-    v.grip, v.grip_height = SIDE, bottom
 
     s = _reach(v, grasp)
     s.hold("grasp", 1.2, grasp="cover")                    # fingers close
