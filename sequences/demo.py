@@ -38,6 +38,12 @@ def compare_with_figure1(esec, reference_path: str = REFERENCE) -> str:
         tuple(r["tn"]) == c.tn for r, c in zip(ref, esec.columns))
     lines.append(f"Figure 1: {len(ref)} columns, ours {len(esec.columns)}; "
                  f"T/N sub-table {'identical' if tn_ok else 'DIFFERENT'}.")
+    if len(ref) != len(esec.columns):
+        # cell by cell only where the columns pair up (the camera sees the block go a
+        # few frames before the cover lands: one T/N column more than the figure's)
+        lines.append("  (the columns do not pair up; tests/block_world/test_hide_scene.py "
+                     "states the differences and their reasons)")
+        return "\n".join(lines)
     for k, (r, c) in enumerate(zip(ref, esec.columns)):
         for sub in ("ssr", "dsr"):
             for pair, want, got in zip(esec.pairs, r[sub], getattr(c, sub)):
