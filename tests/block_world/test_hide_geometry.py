@@ -48,9 +48,15 @@ def carry_times(act, n=400):
 @pytest.mark.parametrize("timing", sorted(TIMINGS))
 @pytest.mark.parametrize("variant", [0, 1, 4, 13, 22, 29])
 def test_grip_low_on_the_side_and_within_the_near_distance(variant, timing):
+    """A side grip (the nominal one) is low and keeps the hand within the near distance
+    of the table; a grip from above holds the cover by its top."""
     act = hide(variant, timing=timing)
     g = act.choreography.grasps[0]
     hand, cover = boxes(act, "hand", g.t_grasp), boxes(act, "cover", g.t_grasp)
+    if act.style.grip == "top":
+        for t in carry_times(act, 50):
+            assert boxes(act, "hand", t)[2] == pytest.approx(boxes(act, "cover", t)[5])
+        return
     assert hand[3] == pytest.approx(cover[0])              # the hand's +x face on the cover's -x side
     assert hand[2] < 0.5 * COVER_SIZE[2]                   # low: its bottom in the cover's lower half
     assert hand[2] >= 0.012                                # and clear of the table
@@ -83,6 +89,9 @@ def test_the_cover_arcs_over_the_block_and_comes_down_over_it(variant, timing):
     assert end[2] == pytest.approx(0.0, abs=1e-12)
     assert np.all(end[:2] < block[:2]) and np.all(end[3:5] > block[3:5])
     assert end[5] > block[5]
-    # all the while the hand holds the cover by its -x side wall, beside it
+    # all the while the hand holds the cover by its -x side wall, beside it (or on top)
     for t in carry_times(act, 50):
-        assert boxes(act, "hand", t)[3] == pytest.approx(boxes(act, "cover", t)[0])
+        if act.style.grip == "top":
+            assert boxes(act, "hand", t)[2] == pytest.approx(boxes(act, "cover", t)[5])
+        else:
+            assert boxes(act, "hand", t)[3] == pytest.approx(boxes(act, "cover", t)[0])
