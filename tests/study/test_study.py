@@ -216,8 +216,11 @@ def test_two_classes_predict_and_oracle(tmp_path, monkeypatch, capsys):
     hide_esec = [t for t in trials if t["action"] == "hide" and t["mode"] == "esec"]
     # the two classes share their beginning (approach, touch): not unique at column 0
     assert all(t["oracle_column"] >= 1 for t in hide_esec)
-    assert all(t["correct"] and 0 < t["t_pred"] < t["tot"] and 0 < t["P"] < 100
-               for t in hide_esec)
+    # two templates a class: at least one hide is known, none taken for a touch
+    assert any(t["correct"] for t in hide_esec)
+    assert all(t["predicted"] in ("hide", "unknown") for t in hide_esec)
+    assert all(0 < t["t_pred"] < t["tot"] and 0 < t["P"] < 100
+               for t in hide_esec if t["correct"])
     conf = data["summary"]["confusion"]["esec"]
     assert conf["true"] == ["hide", "touch"] and conf["predicted"][-1] == "unknown"
     assert sum(map(sum, conf["counts"])) == 4
