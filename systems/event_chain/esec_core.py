@@ -293,6 +293,8 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
 
 def _advance_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
                    params: RelationParams) -> CellTracks:
+    # a DSR stop confirmed now is dated at most dsr_window before a candidate onset up to
+    # flicker_time old; keep that far back, and a little more for frame-time rounding
     horizon = frame.t - (params.dsr_window + params.flicker_time + params.merge_window) - 0.1
     frames = tuple(f for f in tracks.frames if f[0] >= horizon) + ((frame.t, frame.frame),)
     tracks = _debounce_cells(replace(tracks, frames=frames), cells, frame, params)
