@@ -5,7 +5,9 @@ objects (names, kinds, sizes, colours) and a ``Choreography`` of where they are 
 time. A variant is one demonstrator's performance, drawn from its number: positions,
 sizes, the approach side and distractors (as always), and its ``Style``: the approach's
 height and direction, the grip (from the side or from above, where the action allows
-it) and its height, the pauses at every grasp and release and between phases, a speed
+it) and its height, how it carries (in one arc, or lift, travel and lower one after the
+other) and how high (from just clear of what is below to well beyond the ESEC's near
+distance, as people do), the pauses at every grasp and release and between phases, a speed
 per phase, the number of strokes of a shake, cut or stir, and a shake's frequency and
 axis. ``timing`` picks the ranges the pauses and speeds are drawn from (``TIMINGS``:
 "natural", "train" or "shifted"). Variant 0 is the nominal demonstration: its geometry
@@ -62,6 +64,8 @@ class Style:
     "side" or "top" and ``grip_height`` the hand's bottom above the table when it closes
     (m). ``strokes`` counts the strokes of a shake, cut or stir (else 0), ``frequency``
     (strokes per second) and ``axis`` ("vertical" or "horizontal") are a shake's.
+    ``path`` is how the variant carries: "arc" (rise, travel and lowering blend into one
+    motion) or "stepwise" (each starts when the one before has stopped).
     ``motion`` holds the action's other drawn extents (m): lift heights, clearances, a
     stroke's length.
     """
@@ -78,6 +82,7 @@ class Style:
     frequency: float = 0.0
     axis: str = ""
     motion: tuple[tuple[str, float], ...] = ()
+    path: str = "arc"
 
 
 @dataclass(frozen=True)
@@ -116,6 +121,11 @@ LEAVE_RUN, LEAVE_RISE = 0.40, 0.24
 
 
 NEAR_DISTANCE = 0.10    # m, the ESEC's near distance (Figure 1's hand stays within it)
+# m, the most a variant lifts what it carries above what it must clear: people lift a
+# few centimetres or well over a hand's breadth, so carries cross the near distance (the
+# ESEC's H,G and object-table relations then go to O / Q and back) in some variants
+HIGH_LIFT = 0.12
+ARC, STEPWISE = "arc", "stepwise"   # how a variant carries (Style.path)
 # the hide's arc, nominal seconds: rise, travel (with the rise), lowering (starting this
 # much before the rise ends: no stop at the top), landing (the last LANDING_DROP, slowly,
 # starting this much before the lowering ends)
@@ -145,19 +155,21 @@ def _hide_lift_needed(travel_xy, margin: float = 0.002) -> float:
 
 
 def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
-    """Hide: the hand grips the cover low on its side, arcs it over the small block and
-    lowers it until it rests on the table; the block disappears under it (A).
+    """Hide: the hand grips the cover low on its side, carries it over the small block
+    and lowers it until it rests on the table; the block disappears under it (A).
 
     Gripped low on its side (the paper's Figure 1, and variant 0) or, in other variants,
-    on its top, as a person (or a robot) may take a cup upside down. The side grip is low
-    so that the hand stays within the near distance (10 cm) of the table while it carries
-    the cover, as in Figure 1 (H,G is Ab throughout C1-C5): a variant's grip height (2.8-4.2 cm)
-    and the rim's clearance over the block (at least what the arc needs to clear it, and
-    1.8 cm; at most 3 cm) are drawn so that it does. The cover rises and travels
-    over the block in one arc (the travel starts with the rise), the lowering starts
-    before the rise ends (no stop at the top) and slows for the last 8 mm to rest on the
-    table. Variant 0 in the natural regime is the nominal hide: every phase at speed 1,
-    1.2 s at the grasp and at the release.
+    on its top, as a person (or a robot) may take a cup upside down. Variant 0 grips low
+    (3.5 cm) and lifts the rim 1.8 cm over the block, so that the hand stays within the
+    near distance (10 cm) of the table while it carries the cover, as in Figure 1 (H,G is
+    Ab throughout C1-C5); the other variants draw the grip height (2.8-4.2 cm) and the
+    clearance (at least what the arc needs to clear the block, up to ``HIGH_LIFT``), so
+    some leave the near zone. In the arc the cover rises and travels over the block in one
+    motion (the travel starts with the rise), the lowering starts before the rise ends
+    (no stop at the top); stepwise, each starts when the one before has stopped. Either
+    way the cover slows for the last 8 mm to rest on the table. Variant 0 in the natural
+    regime is the nominal hide: in one arc, every phase at speed 1, 1.2 s at the grasp and
+    at the release.
     """
     v = Variation("hide", variant, timing, seed=17, mirror=False)
     hx, hy, hz = (0.5 * s for s in HAND_SIZE)
@@ -165,12 +177,11 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     block = np.array([0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     distractor = np.array([-0.20 + v.jitter(0.02), 0.16 + v.jitter(0.02), 0.5 * DISTRACTOR_SIZE[2]])
 
-    # a person lifts as much as the arc needs to clear the block, and grips low enough
-    # for the hand to stay in the near zone over it (3 mm inside)
+    # a person lifts at least as much as the arc needs to clear the block
     need = max(0.018, _hide_lift_needed(block[:2] - cover[:2]) - BLOCK_SIZE[2])
-    room = NEAR_DISTANCE - 0.003 - BLOCK_SIZE[2]          # for the grip height plus the clearance
-    bottom = v.uniform(0.028, min(0.042, room - need), GRIP_HEIGHT)
-    clearance = v.uniform(need, max(need, min(0.03, room - bottom)), LIFT_CLEARANCE, "lift clearance")
+    bottom = v.uniform(0.028, 0.042, GRIP_HEIGHT)
+    clearance = v.uniform(need, need + HIGH_LIFT, LIFT_CLEARANCE, "lift clearance")
+    path = v.carry_path()
     v.grip = v.choice((SIDE, TOP), SIDE)
     if v.grip == SIDE:
         grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * COVER_SIZE[2]])
@@ -186,9 +197,14 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     s.hold("grasp", 1.2, grasp="cover")                    # fingers close
     speed = s.phase("carry")
     rise, travel, lower, apex, land, landing = HIDE_ARC
-    t0, t_top = s.move((0.0, 0.0, lift), rise)             # the rim rises over the block's top ...
-    s.move((*(over - grasp[:2]), 0.0), travel, at=t0)      # ... while the cover travels over it
-    _, t_low = s.move((0.0, 0.0, -(lift - LANDING_DROP)), lower, at=t_top - apex / speed)
+    if path == ARC:
+        t0, t_top = s.move((0.0, 0.0, lift), rise)         # the rim rises over the block's top ...
+        s.move((*(over - grasp[:2]), 0.0), travel, at=t0)  # ... while the cover travels over it
+        _, t_low = s.move((0.0, 0.0, -(lift - LANDING_DROP)), lower, at=t_top - apex / speed)
+    else:
+        s.move((0.0, 0.0, lift), rise)
+        s.move((*(over - grasp[:2]), 0.0), travel)
+        _, t_low = s.move((0.0, 0.0, -(lift - LANDING_DROP)), lower)
     s.move((0.0, 0.0, -LANDING_DROP), land, at=t_low - landing / speed)   # slows to rest
     s.hold("release", 1.2, release="cover")
     s.phase("leave")
@@ -354,6 +370,7 @@ class Variation:
         self.offset = APPROACH_FROM.copy()
         self.grip, self.grip_height = SIDE, 0.0
         self.strokes, self.frequency, self.axis = 0, 0.0, ""
+        self.path = ARC
 
     def jitter(self, size: float) -> float:
         return 0.0 if self.nominal else float(self.rng.uniform(-size, size))
@@ -403,6 +420,17 @@ class Variation:
         value = options[int(self._style_rng.integers(len(options)))]
         return nominal if self.nominal else value
 
+    def carry_path(self) -> str:
+        """How this variant carries, ``ARC`` or ``STEPWISE`` (``ARC`` in variant 0): one
+        demonstrator's habit, drawn once."""
+        self.path = self.choice((ARC, STEPWISE), ARC)
+        return self.path
+
+    def lift(self, lo: float, nominal: float, name: str) -> float:
+        """A carry's height above what it must clear: ``lo`` to ``lo + HIGH_LIFT``
+        (``nominal`` in variant 0)."""
+        return self.uniform(lo, lo + HIGH_LIFT, nominal, name)
+
     def stroke_count(self, nominal: int) -> int:
         """2-6 strokes (``nominal`` in variant 0)."""
         count = int(self._style_rng.integers(2, 7))
@@ -425,7 +453,7 @@ class Variation:
                      approach=tuple(float(x) for x in self.offset), grip=self.grip,
                      grip_height=float(self.grip_height), strokes=self.strokes,
                      frequency=self.frequency, axis=self.axis,
-                     motion=tuple(sorted(self._motion.items())))
+                     motion=tuple(sorted(self._motion.items())), path=self.path)
 
 
 def _mirrored(chor: Choreography, side: float) -> Choreography:
@@ -476,14 +504,16 @@ def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) ->
 
 def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6),
            overlap: float = 0.6):
-    """Lift by ``lift``, travel ``delta_xy`` and come down by ``lower`` in one arc: the
-    travel starts with the rise, the lowering ``overlap`` nominal seconds before the
-    travel ends (none if ``lower`` is 0: the carry ends in the air)."""
+    """Lift by ``lift``, travel ``delta_xy`` and come down by ``lower`` (none if 0: the
+    carry ends in the air), the variant's way (``Style.path``): in one arc, the travel
+    starting with the rise and the lowering ``overlap`` nominal seconds before the travel
+    ends, or stepwise, each when the one before has stopped."""
     rise, travel, fall = seconds
+    arc = script.v.path == ARC
     t0, _ = script.move((0.0, 0.0, lift), rise)
-    script.move((*delta_xy, 0.0), travel, at=t0)
+    script.move((*delta_xy, 0.0), travel, at=t0 if arc else None)
     if lower:
-        script.move((0.0, 0.0, -lower), fall, overlap=overlap)
+        script.move((0.0, 0.0, -lower), fall, overlap=overlap if arc else 0.0)
 
 
 def _reach_and_grip(v: Variation, obj: str, obj_centre, obj_size, side_bottom,
@@ -491,6 +521,7 @@ def _reach_and_grip(v: Variation, obj: str, obj_centre, obj_size, side_bottom,
     """The start of every action but the hide: come in from off view to the object and
     grip it, from its side with the hand's bottom ``side_bottom`` = (lowest, highest,
     nominal) above the table, or (where ``top``) from above, on its top."""
+    v.carry_path()
     v.grip = v.choice((SIDE, TOP), SIDE) if top else SIDE
     if v.grip == SIDE:
         v.grip_height = v.uniform(*side_bottom)
@@ -537,7 +568,7 @@ def take_down(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     h = base_size[2]
     s = _reach_and_grip(v, "top", top, top_size, (h + CLEAR, h + 0.022, h + 0.015))
     s.phase("carry")
-    lift = v.uniform(0.02, 0.045, 0.03, "lift")
+    lift = v.lift(0.02, 0.03, "lift")
     _carry(s, (-0.14 + v.jitter(0.02), 0.0), lift, lift + h)
     _release_and_leave(s, "top")
     objects = (_hand(), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
@@ -556,7 +587,7 @@ def put_on_top(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     base = np.array([0.08 + v.jitter(0.02), block[1] + v.jitter(0.005), 0.5 * base_size[2]])
     s = _reach_and_grip(v, "block", block, block_size, (CLEAR, 0.022, 0.015))
     s.phase("carry")
-    lift = base_size[2] + v.uniform(0.015, 0.04, 0.025, "clearance")
+    lift = base_size[2] + v.lift(0.015, 0.025, "clearance")
     _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
     _release_and_leave(s, "block")
     objects = (_hand(), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
@@ -577,7 +608,7 @@ def shake(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     block = np.array([0.0 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
     s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015))
     s.phase("lift")
-    height = v.uniform(0.04, 0.08, 0.06, "lift")
+    height = v.lift(0.04, 0.06, "lift")
     s.move((0.0, 0.0, height), 0.9)
     amplitude = 0.04 + v.jitter(0.004)
     s.hold("before shaking", PHASE_PAUSE)
@@ -615,9 +646,10 @@ def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Lay: a tall standing block is lifted, turned a quarter turn and laid down.
 
     Gripped from the side only (turned about a grip on its top, the block would swing
-    out from under the hand). Lift, turn and lowering are one motion: the turn starts as
-    the block leaves the table, the lowering before the turn ends, and the hand lifts as
-    much as the turn needs plus a margin (1.2-3 cm), since turning the block about the
+    out from under the hand). In the arc, lift, turn and lowering are one motion: the turn
+    starts as the block leaves the table, the lowering before the turn ends; stepwise,
+    each starts when the one before has stopped. The hand lifts as much as the turn needs
+    plus a margin (1.2 cm up to ``HIGH_LIFT`` more), since turning the block about the
     hand swings its far bottom corner below where it started."""
     v = Variation("lay", variant, timing)
     size = v.scale((0.04, 0.04, 0.10))
@@ -630,8 +662,10 @@ def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     t0, hand0 = s.t, s.pos.copy()
     offset = block - hand0
     end_z = 0.5 * size[0] + offset[0]
-    lift_s, turn_at, turn_s, lower_at, lower_s = 1.0, 0.25, 2.0, 1.1, 1.5   # nominal
-    margin = v.uniform(CLEAR, 0.03, 0.02, "turn clearance")
+    lift_s, turn_at, turn_s, lower_at, lower_s = 1.0, 0.25, 2.0, 1.1, 1.5   # nominal, arc
+    if v.path == STEPWISE:   # lift, then turn, then lower
+        turn_at, lower_at = lift_s, lift_s + turn_s
+    margin = v.lift(CLEAR, 0.02, "turn clearance")
     # the lowest point of block and hand over the motion, as a function of the lift:
     # lowest(t) = base(t) + lift * gain(t); the least lift keeps it above the table
     tau = np.linspace(0.0, lower_at + lower_s, 400)
@@ -677,10 +711,11 @@ def uncover(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])
     s = _reach_and_grip(v, "cover", cover, COVER_SIZE, (CLEAR, 0.04, 0.02))
     speed = s.phase("carry")
-    rise = BLOCK_SIZE[2] + v.uniform(0.02, 0.05, 0.03, "clearance")
+    rise = BLOCK_SIZE[2] + v.lift(0.02, 0.03, "clearance")
+    arc = v.path == ARC
     t0, _ = s.move((0.0, 0.0, rise), 1.2)
-    s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, at=t0 + 0.7 / speed)
-    s.move((0.0, 0.0, -rise), 1.5, overlap=0.5)
+    s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, at=t0 + 0.7 / speed if arc else None)
+    s.move((0.0, 0.0, -rise), 1.5, overlap=0.5 if arc else 0.0)
     _release_and_leave(s, "cover")
     objects = (_hand(), _table(), SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
                SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW))
@@ -719,7 +754,7 @@ def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
     if name == "cut":
         # over to the bread and down onto it in one arc, then saw back and forth along
         # the blade (a stroke: forth and back) until the bread gives way
-        clearance = v.uniform(CLEAR, 0.03, 0.02, "clearance")
+        clearance = v.lift(CLEAR, 0.02, "clearance")
         _carry(s, to_bread, on_bread + clearance, clearance, seconds=(1.0, 1.2, 1.2), overlap=0.5)
         s.hold("before sawing", PHASE_PAUSE)
         s.phase("saw")
@@ -731,7 +766,7 @@ def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
     else:
         # over the bread, the blade raised; then one quick blow down onto it, and the
         # bread gives way as the blade lands
-        height = v.uniform(0.025, 0.06, 0.035, "blow height")
+        height = v.lift(0.025, 0.035, "blow height")
         _carry(s, to_bread, on_bread + height, 0.0, seconds=(1.1, 1.3, 1.3))
         s.hold("before the blow", PHASE_PAUSE)
         s.phase("blow")
@@ -739,7 +774,8 @@ def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
     s.hold("after splitting", PHASE_PAUSE)
     # lift the knife off the pieces, move it aside and lay it down
     s.phase("put down")
-    _carry(s, (-0.10, 0.08), 0.03, 0.03 + on_bread, seconds=(1.0, 1.2, 1.2), overlap=0.5)
+    lift = v.lift(0.02, 0.03, "put-down lift")
+    _carry(s, (-0.10, 0.08), lift, lift + on_bread, seconds=(1.0, 1.2, 1.2), overlap=0.5)
     _release_and_leave(s, "knife")
     rest = {"knife": knife, "bread": bread, **pieces}
     return _action(name, v, s, (_hand(), _table()) + objects, rest,
@@ -774,7 +810,7 @@ def stir(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     # gripped from the side, the hand stays over the bowl's rim while the stick is in it
     lowest = bowl_size[2] + CLEAR - inside
     s = _reach_and_grip(v, "stick", stick, stick_size, (lowest, 0.05, 0.038))
-    lift = bowl_size[2] + v.uniform(CLEAR, 0.03, 0.015, "clearance")
+    lift = bowl_size[2] + v.lift(CLEAR, 0.015, "clearance")
     radius = v.uniform(0.016, 0.024, STIR_RADIUS, "radius")
     s.phase("carry")
     _carry(s, (bowl[0] + radius - stick[0], bowl[1] - stick[1]), lift, lift - inside,

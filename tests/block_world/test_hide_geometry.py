@@ -4,7 +4,7 @@ block and lowers it over the block onto the table (no simulation)."""
 import numpy as np
 import pytest
 
-from esec_drake.block_world.actions import BLOCK_SIZE, COVER_SIZE, NEAR_DISTANCE, TIMINGS, hide
+from esec_drake.block_world.actions import BLOCK_SIZE, COVER_SIZE, HIGH_LIFT, NEAR_DISTANCE, TIMINGS, hide
 
 # hide(0)'s hand path before the block world's variants were given their own style
 # (0976e49): start, (t0, t1, delta) of each submovement, the grasp and the end
@@ -48,8 +48,9 @@ def carry_times(act, n=400):
 @pytest.mark.parametrize("timing", sorted(TIMINGS))
 @pytest.mark.parametrize("variant", [0, 1, 4, 13, 22, 29])
 def test_grip_low_on_the_side_and_within_the_near_distance(variant, timing):
-    """A side grip (the nominal one) is low and keeps the hand within the near distance
-    of the table; a grip from above holds the cover by its top."""
+    """A side grip (the nominal one) is low; the nominal hide keeps the hand within the
+    near distance of the table while it carries the cover, as in Figure 1 (other variants
+    may lift it higher, as people do); a grip from above holds the cover by its top."""
     act = hide(variant, timing=timing)
     g = act.choreography.grasps[0]
     hand, cover = boxes(act, "hand", g.t_grasp), boxes(act, "cover", g.t_grasp)
@@ -60,9 +61,11 @@ def test_grip_low_on_the_side_and_within_the_near_distance(variant, timing):
     assert hand[3] == pytest.approx(cover[0])              # the hand's +x face on the cover's -x side
     assert hand[2] < 0.5 * COVER_SIZE[2]                   # low: its bottom in the cover's lower half
     assert hand[2] >= 0.012                                # and clear of the table
-    # while it carries the cover, the hand's bottom stays within the near distance
+    # while it carries the cover, the nominal hand's bottom stays within the near distance
     bottoms = [boxes(act, "hand", t)[2] for t in carry_times(act)]
-    assert max(bottoms) < NEAR_DISTANCE
+    if variant == 0:
+        assert max(bottoms) < NEAR_DISTANCE
+    assert max(bottoms) < NEAR_DISTANCE + HIGH_LIFT
 
 
 @pytest.mark.parametrize("timing", sorted(TIMINGS))
