@@ -15,8 +15,19 @@ library through the same functions: ``pad`` stacks the templates padded with the
 column, ``column_diffs`` gives the sum of diff over the rows per column, and
 ``sims_from_sums`` turns sums of diff into Sim. ``similarity`` is the measure for two
 chains, written with them.
+
+The paper compares column j of one chain with column j of the other, so one column more
+or less early in a chain (a lift that crosses the near distance, a carry that stops on
+the way: how a person moves, not what they do) shifts every later column against its
+counterpart. ``TemplateColumns``, ``warp_step`` and ``warped_sums`` give the same sums of
+diff along the best monotone alignment of the two chains' columns instead (dynamic time
+warping): a column may stand for several consecutive columns of the other chain, and
+every column of both is used in order. Two chains that differ only by a repeated column
+are then 100 % similar; in general the warped similarity is never below the paper's.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -79,6 +90,74 @@ def column_diffs(padded: np.ndarray, codes: np.ndarray, first: int) -> np.ndarra
     idx = np.minimum(np.arange(first, first + len(codes)), k_max - 1)
     d = (padded[:, idx] != codes[None]).sum(axis=3)  # (n_t, k, 10): D1 + D2 + D3
     return _SQRT[d].sum(axis=2)
+
+
+# Summed diff of a template column past the template's end: large enough never to be on
+# a best path, finite so that running sums stay finite.
+_PAST_END = 1e9
+
+
+@dataclass(frozen=True)
+class TemplateColumns:
+    """A library's template columns, each distinct column once: ``distinct`` (u, 10, sub)
+    codes, and ``ids`` (n_templates, k_max), the distinct column at each template's
+    position (-1 past its end). Templates share most of their columns, so comparing a
+    chain's column with the distinct ones and gathering is much cheaper than comparing it
+    with every template position."""
+
+    distinct: np.ndarray
+    ids: np.ndarray
+
+    @staticmethod
+    def of(padded: np.ndarray, lengths) -> "TemplateColumns":
+        n, k_max = padded.shape[:2]
+        flat = padded.reshape(n * k_max, -1)
+        distinct, inverse = np.unique(flat, axis=0, return_inverse=True)
+        ids = inverse.reshape(n, k_max).astype(np.int64)
+        ids[np.arange(k_max)[None, :] >= np.asarray(lengths)[:, None]] = -1
+        return TemplateColumns(distinct.reshape((-1,) + padded.shape[2:]), ids)
+
+    def costs_of(self, codes: np.ndarray) -> np.ndarray:
+        """Sum over the 10 rows of diff between each chain column of ``codes`` (k, 10, sub)
+        and each distinct template column: (k, u)."""
+        return _SQRT[(codes[:, None] != self.distinct[None]).sum(axis=3)].sum(axis=2)
+
+    def column_costs(self, distinct_costs: np.ndarray) -> np.ndarray:
+        """One chain column's summed diff with every template position (n_templates,
+        k_max), from its ``costs_of`` row; ``_PAST_END`` past a template's end."""
+        return np.where(self.ids >= 0, distinct_costs[self.ids], _PAST_END)
+
+
+def warp_step(previous: np.ndarray | None, costs: np.ndarray) -> np.ndarray:
+    """The next row of the warping table: for the chain's columns so far, ending with the
+    newest on template column j, the least summed diff of a monotone alignment (n_t, k_max).
+
+    ``previous`` is the row before (None for the chain's first column), ``costs`` the
+    newest column's summed diff with every template position
+    (``TemplateColumns.column_costs``). A path reaches (i, j) from (i - 1, j - 1) (both
+    chains advance), (i - 1, j) (the chain has a column more: it repeats template column
+    j) or (i, j - 1) (the template has a column more: the chain's column i stands for it
+    too, and its diff counts). The last kind of step runs along a row: with S the running
+    sum of costs along j, row[j] = S[j] + min over l <= j of (entry[l] - S[l])."""
+    run = np.cumsum(costs, axis=1)
+    if previous is None:
+        return run        # from (0, 0) along the first row only
+    entry = costs + np.minimum(previous,
+                               np.concatenate([np.full_like(previous[:, :1], np.inf),
+                                               previous[:, :-1]], axis=1))
+    return run + np.minimum.accumulate(entry - run, axis=1)
+
+
+def warped_sums(columns: TemplateColumns, codes: np.ndarray) -> np.ndarray:
+    """Per template and chain prefix k = 1..len(codes): the least summed diff of an
+    alignment of the prefix with any prefix of the template (n_templates, len(codes)); with
+    ``sims_from_sums`` the warped similarity of the causal comparison."""
+    out = np.empty((columns.ids.shape[0], len(codes)))
+    row = None
+    for k, costs in enumerate(columns.costs_of(codes)):
+        row = warp_step(row, columns.column_costs(costs))
+        out[:, k] = row.min(axis=1)
+    return out
 
 
 def sims_from_sums(sums: np.ndarray, k) -> np.ndarray:

@@ -17,6 +17,24 @@ their first five columns: 96 %), so an absolute "low" must either sit above such
 inviting errors elsewhere, or below them, predicting late; a gap to the leader does not.
 ``calibrate(..., rule="absolute")`` gives the absolute form (``gap`` 0).
 
+A library's ``ratio`` r >= 1 asks more of a leader that is itself far from every
+template: with the distances d = 100 - mean, every other class must be at least r times
+as far as the leader, plus the gap,
+
+    d_other >= r * d_best + gap     (r = 1: the gap rule above)
+
+-- the nearest-neighbour distance-ratio test. A demonstration like the training ones has
+a leader near 100 and is decided by the gap; one made by someone else (another hand,
+other heights, another way of moving) has every class lower, its ranking is less sure,
+and it needs a lead in proportion. Leave-one-out calibration cannot see that (every
+training chain has near copies among the templates), so ``ratio`` is given, not fitted.
+
+A library's ``alignment`` says how the columns meet: "columns" compares the first k
+columns with the first k of each template, as the paper does; "warped" compares them with
+the template along their best monotone alignment (any prefix of the template), so that a
+demonstration with a column more or less early on (a lift above the near distance, a
+stop on the way) is not shifted against every later column of the template.
+
 The first decision stands: a prediction that later turns out wrong is not revised. A
 chain that never satisfies the rule stays "unknown" (``action is None``).
 
@@ -42,15 +60,21 @@ import numpy as np
 from esec_drake.event_chain.port_types import PAIRS, Esec, EsecColumn
 from esec_drake.event_chain.similarity import (
     VOCABULARY,
+    TemplateColumns,
     column_diffs,
     encode_columns,
     pad,
     sims_from_sums,
     vocabulary,
+    warp_step,
+    warped_sums,
 )
 from esec_drake.port_values import SharedWhenCopied
 
 MODES = ("esec", "sec")
+# How a growing chain's columns meet a template's: column k with column k (the paper's), or
+# along the best monotone alignment (esec_drake.event_chain.similarity, warped_sums)
+ALIGNMENTS = ("columns", "warped")
 LIBRARY_FORMAT = "esec-library/1"
 
 # Comparisons with the thresholds allow this much rounding (class means of equal values).
@@ -85,14 +109,23 @@ def _class_means(sims: np.ndarray, bounds: tuple, skip: int | None = None,
     return np.array(out)
 
 
-def _decide(means: np.ndarray, high: float, low: float, gap: float = 0.0) -> int | None:
+def _ceiling(best, gap: float, ratio: float):
+    """The highest mean another class may have beside a leader at ``best``: its distance
+    from 100 at least ``ratio`` times the leader's, plus ``gap``."""
+    if ratio == 1.0:   # (the grid's padding has best = -inf: no 0 * inf)
+        return best - gap
+    return best - gap - (ratio - 1.0) * (100.0 - best)
+
+
+def _decide(means: np.ndarray, high: float, low: float, gap: float = 0.0,
+            ratio: float = 1.0) -> int | None:
     """Index of the predicted class, or None: the best mean >= high, all others
-    <= min(low, best - gap)."""
+    <= min(low, best - gap - (ratio - 1) (100 - best))."""
     best = int(np.argmax(means))
     if means[best] < high - THRESHOLD_EPS:
         return None
     others = np.delete(means, best)
-    ceiling = min(low, means[best] - gap)
+    ceiling = min(low, _ceiling(means[best], gap, ratio))
     return best if np.all(others <= ceiling + THRESHOLD_EPS) else None
 
 
@@ -110,6 +143,11 @@ class _Arrays:
     lengths: np.ndarray  # (n_templates,) columns of each (mode) template
     bounds: tuple  # class c owns template rows bounds[c]:bounds[c + 1]
 
+    @functools.cached_property
+    def columns(self) -> TemplateColumns:
+        """The distinct template columns (for the warped alignment)."""
+        return TemplateColumns.of(self.padded, self.lengths)
+
 
 @dataclass(frozen=True)
 class TemplateLibrary:
@@ -120,7 +158,8 @@ class TemplateLibrary:
     similarity is the mean over its templates (the paper's), or with ``neighbours`` k > 0
     over its k most similar templates: a class demonstrated in several styles (a grip
     from the side or from above, a carry high or low) is then as near as its nearest
-    demonstrations, not the average of all. ``meta`` says how the library was built
+    demonstrations, not the average of all. ``alignment`` is one of ``ALIGNMENTS`` (see
+    the module's docstring), and so is ``ratio``. ``meta`` says how the library was built
     (seed, variants, perception, calibration figures...); it must be JSON-serialisable
     to be saved.
     """
@@ -133,9 +172,15 @@ class TemplateLibrary:
     meta: dict = field(default_factory=dict)
     gap: float = 0.0
     neighbours: int = 0
+    alignment: str = "columns"
+    ratio: float = 1.0
 
     def __post_init__(self):
         _check_mode(self.mode)
+        if self.alignment not in ALIGNMENTS:
+            raise ValueError(f"alignment: expected one of {ALIGNMENTS}, got {self.alignment!r}")
+        if not float(self.ratio) >= 1.0 or not np.isfinite(self.ratio):
+            raise ValueError(f"ratio: need a number >= 1, got {self.ratio!r}")
         if not self.classes or set(self.classes) != set(self.templates) \
                 or len(set(self.classes)) != len(self.classes):
             raise ValueError(f"classes: {self.classes} must name each class of templates "
@@ -175,7 +220,9 @@ class TemplateLibrary:
     def to_json(self) -> dict:
         return {"format": LIBRARY_FORMAT, "mode": self.mode, "high": float(self.high),
                 "low": float(self.low), "gap": float(self.gap),
-                "neighbours": int(self.neighbours), "meta": self.meta,
+                "neighbours": int(self.neighbours), "alignment": self.alignment,
+                "ratio": float(self.ratio),
+                "meta": self.meta,
                 "templates": {c: [e.to_json() for e in self.templates[c]] for c in self.classes}}
 
     @staticmethod
@@ -201,6 +248,13 @@ class TemplateLibrary:
         neighbours = data.get("neighbours", 0)
         if isinstance(neighbours, bool) or not isinstance(neighbours, int) or neighbours < 0:
             raise bad("neighbours", f"expected an integer >= 0, got {neighbours!r}")
+        alignment = data.get("alignment", "columns")   # libraries from before it existed
+        if alignment not in ALIGNMENTS:
+            raise bad("alignment", f"expected one of {ALIGNMENTS}, got {alignment!r}")
+        ratio = data.get("ratio", 1.0)
+        if isinstance(ratio, bool) or not isinstance(ratio, (int, float)) \
+                or not (np.isfinite(ratio) and ratio >= 1):
+            raise bad("ratio", f"expected a number >= 1, got {ratio!r}")
         meta = data.get("meta", {})
         if not isinstance(meta, dict):
             raise bad("meta", f"expected an object, got {type(meta).__name__}")
@@ -229,7 +283,8 @@ class TemplateLibrary:
         if values["low"] >= values["high"] and not gap > 0:
             raise bad("low", f"need low < high, got low={values['low']}, high={values['high']}")
         return TemplateLibrary(data["mode"], tuple(templates), templates, values["high"],
-                               values["low"], meta, float(gap), neighbours)
+                               values["low"], meta, float(gap), neighbours, alignment,
+                               float(ratio))
 
     @staticmethod
     def load(path) -> "TemplateLibrary":
@@ -278,8 +333,10 @@ class Prediction(SharedWhenCopied):
 class PredictState(SharedWhenCopied):
     """The causal predictor's memory: the current Prediction, how many columns of the input
     chain were processed (``columns_seen``), how many were compared (``compared``; fewer in
-    SEC mode), the per-template running sum of diff over the compared columns (read-only
-    array) and the T/N of the last processed column (SEC reduction)."""
+    SEC mode), the comparison so far (read-only array: per template the running sum of
+    diff over the compared columns, or in a warped library the last row of the warping
+    table, per template column) and the T/N of the last processed column (SEC
+    reduction)."""
 
     prediction: Prediction
     columns_seen: int = 0
@@ -289,8 +346,9 @@ class PredictState(SharedWhenCopied):
 
 
 def initial_state(library: TemplateLibrary) -> PredictState:
-    sums = np.zeros(library.template_count())
-    sums.setflags(write=False)
+    sums = None if library.alignment == "warped" else np.zeros(library.template_count())
+    if sums is not None:
+        sums.setflags(write=False)
     return PredictState(Prediction(mode=library.mode), 0, 0, sums, None)
 
 
@@ -311,16 +369,21 @@ def advance(library: TemplateLibrary, state: PredictState, esec: Esec) -> Predic
             continue  # not a SEC column: T/N unchanged
         last_tn = col.tn
         codes = encode_columns((col,), library.mode, arr.vocab)
-        sums = sums + column_diffs(arr.padded, codes, compared)[:, 0]
+        if library.alignment == "warped":
+            sums = warp_step(sums, arr.columns.column_costs(arr.columns.costs_of(codes)[0]))
+            best = sums.min(axis=1)
+        else:
+            sums = best = sums + column_diffs(arr.padded, codes, compared)[:, 0]
         compared += 1
-        means = _class_means(sims_from_sums(sums, compared), arr.bounds,
+        means = _class_means(sims_from_sums(best, compared), arr.bounds,
                              neighbours=library.neighbours)
         sims_log.append({c: float(m) for c, m in zip(library.classes, means)})
-        best = _decide(means, library.high, library.low, library.gap)
+        best = _decide(means, library.high, library.low, library.gap, library.ratio)
         if best is not None:
             decided = (library.classes[best], compared - 1, float(col.t))
             break
-    sums.setflags(write=False)
+    if sums is not None:
+        sums.setflags(write=False)
     if decided is None:
         pred = Prediction(None, None, None, tuple(sims_log), library.mode)
     else:
@@ -358,7 +421,11 @@ def _loo_curves(library: TemplateLibrary, training: dict, chosen: dict):
         for i, esec in enumerate(training[name]):
             codes = encode_columns(mode_chain(esec, library.mode).columns, library.mode, arr.vocab)
             k = np.arange(1, len(codes) + 1)
-            sims = sims_from_sums(np.cumsum(column_diffs(arr.padded, codes, 0), axis=1), k)
+            if library.alignment == "warped":
+                sums = warped_sums(arr.columns, codes)
+            else:
+                sums = np.cumsum(column_diffs(arr.padded, codes, 0), axis=1)
+            sims = sims_from_sums(sums, k)
             means = _class_means(sims, arr.bounds, skip=row_of.get((name, i)),
                                  neighbours=library.neighbours)  # (n_c, K)
             filled = np.where(np.isnan(means), -np.inf, means)
@@ -370,10 +437,11 @@ def _loo_curves(library: TemplateLibrary, training: dict, chosen: dict):
     return out
 
 
-def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray, relative: bool = False):
+def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray, relative: bool = False,
+                   ratio: float = 1.0):
     """For every (high, low) of the grid -- (high, gap) when ``relative`` -- : wrong count,
     unknown count, mean relative prediction column ((column + 1) / columns; an unknown
-    chain counts 1)."""
+    chain counts 1); with the library's ``ratio``."""
     n = len(curves)
     k_max = max(len(top) for *_, top, _, _ in curves)
     top = np.full((n, k_max), -np.inf)
@@ -386,10 +454,11 @@ def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray, relative: bool =
     wrong = np.zeros((len(highs), len(lows)), int)
     unknown = np.zeros_like(wrong)
     position = np.zeros((len(highs), len(lows)))
-    if relative:   # every other class at least ``gap`` below the best
-        low_ok = other[None] <= top[None] - lows[:, None, None] + THRESHOLD_EPS
+    if relative:   # every other class at least ``gap`` (and the ratio) below the best
+        low_ok = other[None] <= _ceiling(top[None], lows[:, None, None], ratio) + THRESHOLD_EPS
     else:
-        low_ok = other[None] <= lows[:, None, None] + THRESHOLD_EPS  # (n_low, n, k)
+        low_ok = (other[None] <= lows[:, None, None] + THRESHOLD_EPS) \
+            & (other[None] <= _ceiling(top[None], 0.0, ratio) + THRESHOLD_EPS)  # (n_low, n, k)
     for h, high in enumerate(highs):
         ok = low_ok & (top >= high - THRESHOLD_EPS)[None]
         any_ = ok.any(axis=2)
@@ -404,7 +473,8 @@ def _grid_outcomes(curves, highs: np.ndarray, lows: np.ndarray, relative: bool =
 def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: int = 20,
               seed: int = 0, meta: dict | None = None, highs=None, lows=None,
               rule: str = "gap", neighbours: int = 0,
-              error_cost: float | None = None) -> TemplateLibrary:
+              error_cost: float | None = None, alignment: str = "columns",
+              ratio: float = 1.0) -> TemplateLibrary:
     """Build a library from training chains and calibrate its thresholds.
 
     Templates: per class, ``templates_per_class`` chains drawn without replacement with
@@ -426,7 +496,8 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     With ``error_cost`` c, 1 and 2 become one cost, c x wrong + unknown: with many varied
     training chains, the one hardest pair of chains would otherwise set the thresholds
     so high that most new ones stay unknown. ``neighbours`` is the library's (see
-    ``TemplateLibrary``).
+    ``TemplateLibrary``), and so are ``alignment`` and ``ratio`` (given, not searched:
+    see the module's docstring).
     The outcome is kept in ``meta["calibration"]`` (errors, unknown, mean relative
     column, grid, leave-one-out), with the seed, templates_per_class and the training
     counts, merged over the caller's ``meta``.
@@ -445,9 +516,9 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
         lows = np.arange(0.5, 40.01, 0.5) if relative else np.arange(0.0, 100.0)
     lows = np.asarray(lows, float)
     probe = TemplateLibrary(mode, tuple(training), templates, 100.0, 0.0,
-                            neighbours=neighbours)
-    wrong, unknown, position = _grid_outcomes(_loo_curves(probe, training, chosen), highs,
-                                              lows, relative)
+                            neighbours=neighbours, alignment=alignment, ratio=ratio)
+    curves = _loo_curves(probe, training, chosen)
+    wrong, unknown, position = _grid_outcomes(curves, highs, lows, relative, ratio)
     hh, ll = np.meshgrid(highs, lows, indexing="ij")
     valid = (ll > 0) if relative else (ll < hh)
     if not valid.any():
@@ -469,7 +540,7 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     info = dict(meta or {})
     info.update({
         "seed": seed, "templates_per_class": templates_per_class, "mode": mode,
-        "neighbours": neighbours,
+        "neighbours": neighbours, "alignment": alignment, "ratio": ratio,
         "training": {name: len(chains) for name, chains in training.items()},
         "templates_chosen": {name: chosen[name] for name in training},
         "calibration": {"rule": "leave-one-out grid search: min errors, min unknown, "
@@ -482,8 +553,10 @@ def calibrate(training: dict[str, list[Esec]], mode: str, templates_per_class: i
     })
     if relative:
         info["calibration"]["rule"] = info["calibration"]["rule"].replace("grid search", "grid search (high, gap)")
-        return TemplateLibrary(mode, tuple(training), templates, h, 100.0, info, l, neighbours)
-    return TemplateLibrary(mode, tuple(training), templates, h, l, info, 0.0, neighbours)
+        return TemplateLibrary(mode, tuple(training), templates, h, 100.0, info, l, neighbours,
+                               alignment, ratio)
+    return TemplateLibrary(mode, tuple(training), templates, h, l, info, 0.0, neighbours,
+                           alignment, ratio)
 
 
 # ----------------------------------------------------------------------------- oracle

@@ -368,8 +368,8 @@ def test_save_load_round_trip(tmp_path):
     save_library(lib, str(path))
     data = json.loads(path.read_text())
     assert data["format"] == "esec-library/1" and data["mode"] == "sec"
-    assert set(data) == {"format", "mode", "high", "low", "gap", "neighbours", "meta",
-                         "templates"}
+    assert set(data) == {"format", "mode", "high", "low", "gap", "neighbours", "alignment",
+                         "ratio", "meta", "templates"}
     assert data["templates"]["put"][0]["format"] == "esec/1"
     back = TemplateLibrary.load(path)
     assert back == lib
@@ -384,6 +384,9 @@ def test_save_load_round_trip(tmp_path):
     (lambda d: d.update(low="low"), "low"),
     (lambda d: d.update(low=95.0, high=90.0), "low"),
     (lambda d: d.update(meta=[1]), "meta"),
+    (lambda d: d.update(alignment="elastic"), "alignment"),
+    (lambda d: d.update(ratio=0.5), "ratio"),
+    (lambda d: d.update(ratio="2"), "ratio"),
     (lambda d: d.update(templates={}), "templates"),
     (lambda d: d["templates"].update(put=[]), "templates.put"),
     (lambda d: d["templates"]["push"][1].update(format="esec/0"), "templates.push[1]"),
@@ -399,6 +402,15 @@ def test_bad_files_name_the_file_and_the_field(tmp_path, edit, field):
         TemplateLibrary.load(path)
     msg = str(err.value)
     assert str(path) in msg and repr(field) in msg and "\n" not in msg
+
+
+def test_a_library_written_before_alignments_reads_as_columns(tmp_path):
+    data = library().to_json()
+    del data["alignment"], data["ratio"]
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps(data))
+    old = TemplateLibrary.load(path)
+    assert old.alignment == "columns" and old.ratio == 1.0
 
 
 def test_not_json_and_missing_files(tmp_path):
@@ -538,3 +550,142 @@ def test_gap_rule_is_relative_to_the_leader():
     assert pc._decide(means, 95.0, 100.0, 3.0) is None
     again = TemplateLibrary.from_json(json.loads(json.dumps(lib.to_json())), "x")
     assert again.gap == lib.gap
+
+
+# ----------------------------------------------------------------------------- warped
+
+
+def reference_warped_sim(a: Esec, template: Esec, k: int, mode: str = "esec") -> float:
+    """Dynamic time warping by hand: the first k columns of ``a`` against every prefix of
+    ``template``, steps (1, 1), (1, 0), (0, 1), cost the paper's summed diff of a cell
+    pair; Sim = (1 - least cost / (10 k)) * 100."""
+    subs = ("tn",) if mode == "sec" else ("tn", "ssr", "dsr")
+
+    def cost(x, y):
+        return sum(math.sqrt(sum(getattr(x, s)[r] != getattr(y, s)[r] for s in subs))
+                   for r in range(len(PAIRS)))
+
+    xs, ys = a.columns[:k], template.columns
+    table = [[math.inf] * len(ys) for _ in xs]
+    for i, x in enumerate(xs):
+        for j, y in enumerate(ys):
+            before = 0.0 if i == j == 0 else min(
+                table[i - 1][j - 1] if i and j else math.inf,
+                table[i - 1][j] if i else math.inf,
+                table[i][j - 1] if j else math.inf)
+            table[i][j] = cost(x, y) + before
+    return (1 - min(table[-1]) / (len(PAIRS) * k)) * 100
+
+
+def warped(lib: TemplateLibrary) -> TemplateLibrary:
+    return dataclasses.replace(lib, alignment="warped")
+
+
+@pytest.mark.parametrize("mode", ["esec", "sec"])
+def test_warped_class_means_equal_warping_by_hand(mode):
+    lib = undecided(warped(library(mode)))
+    for name in CLASSES:
+        for esec in TRAINING[name]:
+            a = esec.sec() if mode == "sec" else esec
+            got = pc.predict(lib, a).similarities
+            for k in range(1, len(a.columns) + 1):
+                for c in CLASSES:
+                    want = np.mean([reference_warped_sim(a, t.sec() if mode == "sec" else t,
+                                                         k, mode)
+                                    for t in lib.templates[c]])
+                    assert got[k - 1][c] == pytest.approx(want, abs=1e-9)
+
+
+def test_warped_similarity_is_never_below_the_paper_measure():
+    rng = np.random.default_rng(3)
+    columns_lib, warped_lib = undecided(library()), undecided(warped(library()))
+    for name in CLASSES:
+        for esec in TRAINING[name]:
+            # a column repeated somewhere early: how a lift over the near distance looks
+            cols = list(esec.columns)
+            at = int(rng.integers(1, len(cols)))
+            shifted = chain(*cols[:at], cols[at - 1], *cols[at:])
+            for observed in (esec, shifted):
+                a = pc.predict(columns_lib, observed).similarities
+                b = pc.predict(warped_lib, observed).similarities
+                for ka, kb in zip(a, b):
+                    assert all(kb[c] >= ka[c] - 1e-9 for c in CLASSES)
+
+
+def test_a_repeated_column_shifts_the_paper_measure_but_not_the_warped_one():
+    """The put chain with its grasp column repeated (a stop on the way): the paper's
+    measure compares every later column with the wrong one, the warped measure finds the
+    put templates 100 % alike."""
+    put = base("put")
+    observed = chain(*put[:2], put[1], *put[2:])
+    templates = {"put": (chain(*put),), "push": (chain(*base("push")),)}
+    by_columns = TemplateLibrary("esec", ("put", "push"), templates, 1000.0, 0.0)
+    by_warping = warped(by_columns)
+    assert pc.predict(by_warping, observed).similarities[-1]["put"] == pytest.approx(100.0)
+    assert pc.predict(by_columns, observed).similarities[-1]["put"] < 90.0
+
+
+def test_warped_calibration_and_round_trip(tmp_path):
+    lib = pc.calibrate(TRAINING, "esec", alignment="warped")
+    assert lib.alignment == "warped" and lib.meta["alignment"] == "warped"
+    for name in CLASSES:
+        for esec in TRAINING[name]:
+            assert pc.predict(lib, esec).action in (name, None)
+    path = tmp_path / "warped.json"
+    save_library(lib, str(path))
+    assert TemplateLibrary.load(path) == lib
+    with pytest.raises(ValueError, match="alignment"):
+        dataclasses.replace(lib, alignment="elastic")
+
+
+def test_warped_sums_of_a_whole_chain_equal_the_column_by_column_predictor():
+    """Calibration warps whole chains at once (similarity.warped_sums), the predictor one
+    column at a time (warp_step): the same similarities."""
+    from esec_drake.event_chain.similarity import sims_from_sums, warped_sums
+    lib = undecided(warped(library()))
+    arr = lib.arrays
+    for esec in TRAINING["hide"] + TRAINING["put"]:
+        codes = encode_columns(esec.columns, "esec", arr.vocab)
+        sims = sims_from_sums(warped_sums(arr.columns, codes),
+                              np.arange(1, len(codes) + 1))
+        means = pc._class_means(sims, arr.bounds)
+        got = pc.predict(lib, esec).similarities
+        for k, row in enumerate(got):
+            assert [row[c] for c in lib.classes] == pytest.approx(list(means[:, k]), abs=1e-9)
+
+
+
+# ----------------------------------------------------------------------------- ratio
+
+
+def test_the_distance_ratio_asks_a_distant_leader_for_a_larger_lead():
+    """Leaders at 98 and at 88, each 4 points ahead: with the gap alone (ratio 1) both
+    are decided; with ratio 2 the near leader (distances 2 and 6: 6 >= 2 * 2 + 1) still
+    is, the distant one (12 and 16: 16 < 2 * 12 + 1) is not."""
+    near, far = np.array([98.0, 94.0, 50.0]), np.array([88.0, 84.0, 50.0])
+    for means in (near, far):
+        assert pc._decide(means, 80.0, 100.0, 1.0) == 0
+    assert pc._decide(near, 80.0, 100.0, 1.0, ratio=2.0) == 0
+    assert pc._decide(far, 80.0, 100.0, 1.0, ratio=2.0) is None
+    assert pc._decide(np.array([88.0, 75.0]), 80.0, 100.0, 1.0, ratio=2.0) == 0  # 25 >= 25
+
+
+@pytest.mark.parametrize("ratio", [1.0, 1.5, 3.0])
+def test_calibration_with_a_ratio_matches_the_library_predictions(ratio):
+    """The grid search counts with the ratio exactly what the calibrated library then
+    does: its leave-one-out errors and unknowns are those of predicting every training
+    chain without itself."""
+    lib = pc.calibrate(TRAINING, "esec", ratio=ratio)
+    assert lib.ratio == ratio and lib.meta["ratio"] == ratio
+    wrong = unknown = 0
+    for name, chains in TRAINING.items():
+        for i, esec in enumerate(chains):
+            rest = {c: tuple(t for j, t in enumerate(v) if (c, j) != (name, i))
+                    for c, v in lib.templates.items()}
+            got = pc.predict(dataclasses.replace(lib, templates=rest), esec).action
+            wrong += got not in (None, name)
+            unknown += got is None
+    cal = lib.meta["calibration"]
+    assert (cal["errors"], cal["unknown"]) == (wrong, unknown)
+    with pytest.raises(ValueError, match="ratio"):
+        dataclasses.replace(lib, ratio=0.9)
