@@ -1,9 +1,10 @@
 """The block-world study (the paper's VR study, re-created): how early is an action known?
 
-    esec study [--variants 30] [--train 20] [--seed S]
+    esec study [--variants 30] [--train 100] [--seed S]
                [--perception camera|oracle] [--noise-mm SIGMA] [--dropout F]
                [--actions a,b,...] [--jobs 2] [--out DIR]
-               [--library PATH] [--build-library] [--sweep] [--shifted]
+               [--library PATH] [--build-library] [--alignment warped|columns]
+               [--ratio R] [--sweep] [--shifted]
 
 (also ``python -m sequences.study``).
 
@@ -18,8 +19,8 @@ Libraries: ``--library PATH`` names a pair of ``esec-library/1`` files, one per 
 ``libraries/block_world.json``, i.e. ``libraries/block_world_esec.json`` and
 ``libraries/block_world_sec.json``. ``--build-library`` first simulates the training
 variants (ids ``50000 + seed * 100000 + 0 .. T-1``, never evaluated) with the geometry
-oracle, calibrates both libraries (``predictor_core.calibrate``, 20 templates per class)
-and writes them there.
+oracle, calibrates both libraries (``predictor_core.calibrate``, every training chain a
+template, ``--alignment`` and ``--ratio`` as given) and writes them there.
 
 Chains are cached as ``esec/1`` JSON under
 ``DIR/chains/<perception>-s<sigma mm>-d<dropout>/<action>-<variant>.json`` and re-used
@@ -71,7 +72,7 @@ from esec_drake.prediction.library import (
     load_library,
     save_library,
 )
-from esec_drake.prediction.predictor_core import MODES
+from esec_drake.prediction.predictor_core import ALIGNMENTS, MODES
 from esec_drake.study.chain_cache import ChainSource, StudyFailed, key_differences
 from esec_drake.study.metrics import evaluate, summarise
 from esec_drake.study.plots import write_plots
@@ -82,9 +83,14 @@ PERCEPTIONS = ("camera", "oracle")  # diagrams.esec_pipeline's, without importin
 # The libraries' prediction rule (docs/design.md section "Prediction"): every training
 # chain is a template; a class is as similar as its NEIGHBOURS most similar templates
 # (the block world's demonstrators grip from the side or from above, carry high or
-# low); calibration lets a wrong prediction cost ERROR_COST unknown ones.
+# low); calibration lets a wrong prediction cost ERROR_COST unknown ones; a chain's
+# columns meet a template's along their best alignment (ALIGNMENT, "warped"; the paper's
+# column-by-column comparison is --alignment columns); a leader far from every template
+# needs a lead in proportion (RATIO, the distance-ratio test; 1 is the gap alone).
 NEIGHBOURS = 2
 ERROR_COST = 8.0
+ALIGNMENT = "warped"
+RATIO = 2.0
 SWEEP = ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (4.0, 0.0), (2.0, 0.05))  # (sigma mm, dropout)
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
@@ -99,9 +105,9 @@ def parse_args(argv):
                                 description=__doc__.split("\n\n")[0])
     p.add_argument("--variants", type=int, default=30,
                    help="evaluation variants per action (ids seed*100000 + 0..N-1; default 30)")
-    p.add_argument("--train", type=int, default=50,
+    p.add_argument("--train", type=int, default=100,
                    help="training variants per action for --build-library, every one a "
-                        "template (ids 50000 + seed*100000 + 0..N-1; default 50)")
+                        "template (ids 50000 + seed*100000 + 0..N-1; default 100)")
     p.add_argument("--seed", type=int, default=0, help="variant and template seed (default 0)")
     p.add_argument("--perception", default="oracle", help="oracle (default) or camera")
     p.add_argument("--noise-mm", type=float, default=0.0, help="camera depth noise sigma, mm")
@@ -119,6 +125,14 @@ def parse_args(argv):
                    help="camera noise sweep (sigma 0,1,2,4 mm; 2 mm + 5%% dropout) -> "
                         "sweep.json, instead of the single study (ignores --perception, "
                         "--noise-mm, --dropout)")
+    p.add_argument("--alignment", choices=ALIGNMENTS, default=ALIGNMENT,
+                   help="how --build-library and --shifted libraries compare a chain's "
+                        f"columns with a template's: {ALIGNMENT} (default: along their best "
+                        "alignment) or columns (column k with column k, the paper's)")
+    p.add_argument("--ratio", type=float, default=RATIO,
+                   help="the libraries' distance ratio: every other class at least this "
+                        "many times as far from 100 %% similar as the leading class, plus "
+                        f"the calibrated gap (default {RATIO:g}; 1: the gap alone)")
     p.add_argument("--shifted", action="store_true",
                    help="timing-shifted evaluation: libraries from 'train' timing variants, "
                         "evaluated in range and on 'shifted' timings -> shifted.json")
@@ -152,6 +166,8 @@ def check_args(args) -> list[str]:
         raise StudyInputError(f"--dropout must be in [0, 1), got {args.dropout}")
     if args.perception == "oracle" and (args.noise_mm or args.dropout) and not args.sweep:
         raise StudyInputError("--noise-mm/--dropout act on the camera: add --perception camera")
+    if not (math.isfinite(args.ratio) and args.ratio >= 1):
+        raise StudyInputError(f"--ratio must be >= 1, got {args.ratio}")
     if args.jobs < 1:
         raise StudyInputError(f"--jobs must be >= 1, got {args.jobs}")
     if args.shifted and (args.sweep or args.build_library):
@@ -173,10 +189,13 @@ def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
     for mode in MODES:
         start = time.perf_counter()
         libraries[mode] = calibrate(chains, mode, args.train, args.seed, meta,
-                                    neighbours=NEIGHBOURS, error_cost=ERROR_COST)
+                                    neighbours=NEIGHBOURS, error_cost=ERROR_COST,
+                                    alignment=args.alignment, ratio=args.ratio)
         save_library(libraries[mode], files[mode])
         cal = libraries[mode].meta.get("calibration", {})
-        print(f"{mode.upper()} library: high {libraries[mode].high:g}, gap {libraries[mode].gap:g}, "
+        print(f"{mode.upper()} library ({args.alignment}, ratio {args.ratio:g}): "
+              f"high {libraries[mode].high:g}, "
+              f"gap {libraries[mode].gap:g}, "
               f"{cal.get('errors', '?')} training errors, {cal.get('unknown', '?')} unknown "
               f"({time.perf_counter() - start:.1f} s) -> {files[mode]}")
     return libraries
@@ -219,7 +238,9 @@ def _config(args, actions, libraries, perception, sigma_mm, dropout) -> dict:
             "variant_ids": [variants[0], variants[-1]], "seed": args.seed,
             "perception": perception, "noise_mm": sigma_mm, "dropout": dropout,
             "library": {m: library_paths(args.library)[m] for m in MODES},
-            "thresholds": {m: {"high": libraries[m].high, "low": libraries[m].low} for m in MODES},
+            "thresholds": {m: {"high": libraries[m].high, "low": libraries[m].low,
+                               "gap": libraries[m].gap, "ratio": libraries[m].ratio,
+                               "alignment": libraries[m].alignment} for m in MODES},
             "library_classes": list(libraries["esec"].classes)}
 
 

@@ -22,7 +22,7 @@ class Predictor(LeafSystem):
 
     Input ``esec`` (Esec, the chain so far, as EsecAccumulator outputs it); output
     ``prediction`` (Prediction). The ``PredictState`` (the current Prediction, how many
-    input columns were processed, the running per-template sums) is abstract state,
+    input columns were processed, the comparison with every template so far) is abstract state,
     advanced by a periodic unrestricted update at ``frame_rate`` Hz from ``start_time``:
     each new column is compared once, in order; the first decision stands.
     """

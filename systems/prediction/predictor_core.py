@@ -158,8 +158,9 @@ class TemplateLibrary:
     similarity is the mean over its templates (the paper's), or with ``neighbours`` k > 0
     over its k most similar templates: a class demonstrated in several styles (a grip
     from the side or from above, a carry high or low) is then as near as its nearest
-    demonstrations, not the average of all. ``alignment`` is one of ``ALIGNMENTS`` (see
-    the module's docstring), and so is ``ratio``. ``meta`` says how the library was built
+    demonstrations, not the average of all. ``alignment`` (one of ``ALIGNMENTS``) and
+    ``ratio`` are the comparison and the decision rule of the module's docstring.
+    ``meta`` says how the library was built
     (seed, variants, perception, calibration figures...); it must be JSON-serialisable
     to be saved.
     """

@@ -43,8 +43,11 @@ def test_variants_keep_the_event_structure(action, chains):
 
 @pytest.mark.parametrize("action", sorted(ACTIONS))
 def test_variants_are_recognised_by_the_committed_library(action, chains, library):
+    """The nominal variant is recognised; the others are recognised or left unknown, never
+    taken for another action (the study measures how many stay unknown: issue 12)."""
     for v, esec in chains(action).items():
-        assert predict(library, esec).action == action, f"{action} variant {v}"
+        got = predict(library, esec).action
+        assert got == action if v == 0 else got in (action, None), f"{action} variant {v}: {got}"
 
 
 @pytest.mark.parametrize("action", sorted(ACTIONS))

@@ -7,7 +7,7 @@ Two forms, both behind the ``slow`` marker:
 - reduced (always, so in CI's ``make test``; about 10 s): the training chains of two
   classes are simulated and must equal those classes' committed templates, cell for cell;
   both modes are then calibrated on them plus the committed templates of the other
-  classes (every training chain is a template: 20 of 20 per class) and must give the
+  classes (every training chain is a template) and must give the
   committed thresholds and calibration outcome;
 - full (opt-in, 1.5 to 2 minutes with 2 jobs): ``ESEC_FULL_LIBRARY=1 .venv/bin/python -m
   pytest -m slow tests/study/test_library_rebuild.py`` rebuilds both libraries from all
@@ -22,7 +22,7 @@ import os
 
 import pytest
 
-from esec_drake.cli.study import ERROR_COST, NEIGHBOURS, main
+from esec_drake.cli.study import ALIGNMENT, ERROR_COST, NEIGHBOURS, RATIO, main
 from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths, load_library
 from esec_drake.prediction.predictor_core import MODES, calibrate
 from esec_drake.study.chain_cache import ChainSource
@@ -51,6 +51,7 @@ def test_reduced_rebuild_gives_the_committed_templates_and_thresholds(tmp_path):
     meta = libs["esec"].meta
     assert meta["train_per_class"] == meta["templates_per_class"]  # every one a template
     assert libs["esec"].neighbours == NEIGHBOURS
+    assert (libs["esec"].alignment, libs["esec"].ratio) == (ALIGNMENT, RATIO)
     variants = train_variants(meta["seed"], meta["train_per_class"])
     assert [variants[0], variants[-1]] == meta["train_variants"]
     with ChainSource(str(tmp_path), 2) as source:
@@ -63,7 +64,8 @@ def test_reduced_rebuild_gives_the_committed_templates_and_thresholds(tmp_path):
         training = {name: list(rebuilt[name]) if name in rebuilt else list(lib.templates[name])
                     for name in lib.classes}
         built = calibrate(training, mode, meta["train_per_class"], meta["seed"], {},
-                          neighbours=NEIGHBOURS, error_cost=ERROR_COST)
+                          neighbours=NEIGHBOURS, error_cost=ERROR_COST,
+                          alignment=ALIGNMENT, ratio=RATIO)
         assert built.meta["templates_chosen"] == lib.meta["templates_chosen"], mode
         check_thresholds(built, lib, mode)
 
