@@ -22,8 +22,13 @@ the way: how a person moves, not what they do) shifts every later column against
 counterpart. ``TemplateColumns``, ``warp_step`` and ``warped_sums`` give the same sums of
 diff along the best monotone alignment of the two chains' columns instead (dynamic time
 warping): a column may stand for several consecutive columns of the other chain, and
-every column of both is used in order. Two chains that differ only by a repeated column
-are then 100 % similar; in general the warped similarity is never below the paper's.
+every column of both is used in order. Each such step (one chain advancing while the
+other stays) costs ``WARP_STEP`` on top of the cells' diff, as much as two cells that
+differ in one sub-table each: without it a chain could stay on one template column for
+as long as it liked at the price of a cell or two a column (a shake's strokes waiting on
+an uncover's lifted cover), and two actions that differ in what happens after the same
+beginning would look alike. A chain no longer than the template is never less similar
+warped than by the paper's measure.
 """
 from __future__ import annotations
 
@@ -92,6 +97,13 @@ def column_diffs(padded: np.ndarray, codes: np.ndarray, first: int) -> np.ndarra
     return _SQRT[d].sum(axis=2)
 
 
+# Summed diff added for each step of a warped alignment that advances one chain only
+# (chosen on the camera study, which the libraries' oracle training never sees: with 0,
+# 1, 2, 3, 5 the committed libraries get 256, 266, 271, 270, 273 of its 300 right and
+# 1, 2, 2, 2, 2 wrong; 2 is the smallest near the best, and the oracle study then has
+# no wrong prediction; 2026-12-21)
+WARP_STEP = 2.0
+
 # Summed diff of a template column past the template's end: large enough never to be on
 # a best path, finite so that running sums stay finite.
 _PAST_END = 1e9
@@ -137,14 +149,14 @@ def warp_step(previous: np.ndarray | None, costs: np.ndarray) -> np.ndarray:
     (``TemplateColumns.column_costs``). A path reaches (i, j) from (i - 1, j - 1) (both
     chains advance), (i - 1, j) (the chain has a column more: it repeats template column
     j) or (i, j - 1) (the template has a column more: the chain's column i stands for it
-    too, and its diff counts). The last kind of step runs along a row: with S the running
-    sum of costs along j, row[j] = S[j] + min over l <= j of (entry[l] - S[l])."""
-    run = np.cumsum(costs, axis=1)
+    too, and its diff counts); the last two cost ``WARP_STEP`` more. The last kind runs
+    along a row: with S the running sum of (costs + WARP_STEP) along j, row[j] = S[j] +
+    min over l <= j of (entry[l] - S[l])."""
+    run = np.cumsum(costs + WARP_STEP, axis=1) - WARP_STEP
     if previous is None:
         return run        # from (0, 0) along the first row only
-    entry = costs + np.minimum(previous,
-                               np.concatenate([np.full_like(previous[:, :1], np.inf),
-                                               previous[:, :-1]], axis=1))
+    diagonal = np.concatenate([np.full_like(previous[:, :1], np.inf), previous[:, :-1]], axis=1)
+    entry = costs + np.minimum(previous + WARP_STEP, diagonal)
     return run + np.minimum.accumulate(entry - run, axis=1)
 
 

@@ -16,7 +16,13 @@ import pytest
 from pydrake.all import AbstractValue, DiagramBuilder, LeafSystem, Simulator
 
 from esec_drake.event_chain.port_types import PAIRS, Esec, EsecColumn
-from esec_drake.event_chain.similarity import VOCABULARY, encode_columns, similarity, vocabulary
+from esec_drake.event_chain.similarity import (
+    VOCABULARY,
+    WARP_STEP,
+    encode_columns,
+    similarity,
+    vocabulary,
+)
 from esec_drake.prediction import predictor_core as pc
 from esec_drake.prediction.library import save_library
 from esec_drake.prediction.predictor import Predictor
@@ -557,8 +563,8 @@ def test_gap_rule_is_relative_to_the_leader():
 
 def reference_warped_sim(a: Esec, template: Esec, k: int, mode: str = "esec") -> float:
     """Dynamic time warping by hand: the first k columns of ``a`` against every prefix of
-    ``template``, steps (1, 1), (1, 0), (0, 1), cost the paper's summed diff of a cell
-    pair; Sim = (1 - least cost / (10 k)) * 100."""
+    ``template``, steps (1, 1), (1, 0) and (0, 1), the last two costing WARP_STEP more,
+    each cell pair the paper's summed diff; Sim = (1 - least cost / (10 k)) * 100."""
     subs = ("tn",) if mode == "sec" else ("tn", "ssr", "dsr")
 
     def cost(x, y):
@@ -571,8 +577,8 @@ def reference_warped_sim(a: Esec, template: Esec, k: int, mode: str = "esec") ->
         for j, y in enumerate(ys):
             before = 0.0 if i == j == 0 else min(
                 table[i - 1][j - 1] if i and j else math.inf,
-                table[i - 1][j] if i else math.inf,
-                table[i][j - 1] if j else math.inf)
+                table[i - 1][j] + WARP_STEP if i else math.inf,
+                table[i][j - 1] + WARP_STEP if j else math.inf)
             table[i][j] = cost(x, y) + before
     return (1 - min(table[-1]) / (len(PAIRS) * k)) * 100
 
@@ -597,31 +603,35 @@ def test_warped_class_means_equal_warping_by_hand(mode):
 
 
 def test_warped_similarity_is_never_below_the_paper_measure():
+    """For a chain no longer than the template (the diagonal path is the paper's
+    comparison), with or without a column repeated early (how a lift over the near
+    distance looks)."""
     rng = np.random.default_rng(3)
-    columns_lib, warped_lib = undecided(library()), undecided(warped(library()))
+    templates = [t for chains in TRAINING.values() for t in chains]
     for name in CLASSES:
         for esec in TRAINING[name]:
-            # a column repeated somewhere early: how a lift over the near distance looks
             cols = list(esec.columns)
             at = int(rng.integers(1, len(cols)))
             shifted = chain(*cols[:at], cols[at - 1], *cols[at:])
             for observed in (esec, shifted):
-                a = pc.predict(columns_lib, observed).similarities
-                b = pc.predict(warped_lib, observed).similarities
-                for ka, kb in zip(a, b):
-                    assert all(kb[c] >= ka[c] - 1e-9 for c in CLASSES)
+                for t in templates:
+                    for k in range(1, min(len(observed.columns), len(t.columns)) + 1):
+                        assert reference_warped_sim(observed, t, k) >= \
+                            similarity(observed, t, columns=k) - 1e-9
 
 
 def test_a_repeated_column_shifts_the_paper_measure_but_not_the_warped_one():
     """The put chain with its grasp column repeated (a stop on the way): the paper's
-    measure compares every later column with the wrong one, the warped measure finds the
-    put templates 100 % alike."""
+    measure compares every later column with the wrong one, the warped measure charges
+    the one extra step only."""
     put = base("put")
     observed = chain(*put[:2], put[1], *put[2:])
     templates = {"put": (chain(*put),), "push": (chain(*base("push")),)}
     by_columns = TemplateLibrary("esec", ("put", "push"), templates, 1000.0, 0.0)
     by_warping = warped(by_columns)
-    assert pc.predict(by_warping, observed).similarities[-1]["put"] == pytest.approx(100.0)
+    k = len(observed.columns)
+    assert pc.predict(by_warping, observed).similarities[-1]["put"] == \
+        pytest.approx((1 - WARP_STEP / (len(PAIRS) * k)) * 100)
     assert pc.predict(by_columns, observed).similarities[-1]["put"] < 90.0
 
 
