@@ -99,7 +99,7 @@ def column_diffs(padded: np.ndarray, codes: np.ndarray, first: int) -> np.ndarra
 
 # Summed diff added for each step of a warped alignment that advances one chain only
 # (chosen on the camera study, which the libraries' oracle training never sees: with 0,
-# 1, 2, 3, 5 the committed libraries get 256, 266, 271, 270, 273 of its 300 right and
+# 1, 2, 3, 5 libraries of distance ratio 2 get 256, 266, 271, 270, 273 of its 300 right and
 # 1, 2, 2, 2, 2 wrong; 2 is the smallest near the best, and the oracle study then has
 # no wrong prediction; 2026-12-21)
 WARP_STEP = 2.0
