@@ -14,17 +14,6 @@ from esec_drake.robot.action_plans import ACTIONS
 CI_CASES = [("take_down", "left", "1"), ("hide", "right", "2")]
 MATRIX = [c for c in itertools.product(ACTIONS, ("left", "right"), ("1", "2"))
           if c not in CI_CASES]
-# The robots' hide succeeds but is taken for a put_on_top at C4 (issue 12, open): the
-# robot grips the box from above with its fingertips low, which no block-world hide
-# template does (their hand on the cover's top is more than the near distance above
-# the table). strict: the mark must go as soon as the hide is recognised.
-HIDE_NOT_RECOGNISED = pytest.mark.xfail(
-    strict=True, reason="issue 12: the robots' hide is predicted as put_on_top")
-
-
-def cases(triples):
-    return [pytest.param(*c, marks=HIDE_NOT_RECOGNISED) if c[0] == "hide" else c
-            for c in triples]
 
 
 def _check(action, robot, config):
@@ -40,13 +29,13 @@ def _check(action, robot, config):
 
 
 @pytest.mark.camera
-@pytest.mark.parametrize("action,robot,config", cases(CI_CASES))
+@pytest.mark.parametrize("action,robot,config", CI_CASES)
 def test_action_succeeds_and_is_recognised(action, robot, config):
     _check(action, robot, config)
 
 
 @pytest.mark.camera
 @pytest.mark.full_matrix
-@pytest.mark.parametrize("action,robot,config", cases(MATRIX))
+@pytest.mark.parametrize("action,robot,config", MATRIX)
 def test_full_matrix(action, robot, config):
     _check(action, robot, config)
