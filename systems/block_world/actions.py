@@ -703,9 +703,9 @@ def push(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
 def uncover(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Uncover: a cover resting over a block is lifted off and set down beside it.
 
-    Gripped from the side or from above (by its lid). The travel starts once the rim is
-    on its way over the block's top (0.7 s into the rise, nominal): the cover's far wall
-    is 9 mm from the block."""
+    Gripped from the side or from above (by its lid). In the arc the travel starts once
+    the rim is on its way over the block's top (0.7 s into the rise, nominal: the
+    cover's far wall is 9 mm from the block); stepwise, once the rise has ended."""
     v = Variation("uncover", variant, timing)
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])

@@ -33,7 +33,4 @@ def test_demo_writes_table_recording_and_diagram(tmp_path, capsys):
         assert result["finished"] and result["failure"] is None
         assert (tmp_path / "game" / f"sequence1_{mode}" / "timeline.png").exists()
         assert (tmp_path / "game" / f"sequence1_{mode}" / "game.html").exists()
-    # ESEC: the robots' hide, gripped from above with the fingertips low, is still taken
-    # for a put_on_top (issue 12, open); any other recognition error fails
-    assert all((e["action"], e["predicted"]) == ("hide", "put_on_top")
-               for e in result["recognition_errors"]), result["recognition_errors"]
+    assert result["recognition_errors"] == [], result["recognition_errors"]

@@ -16,15 +16,12 @@ SEQUENCE3 = scene_file("sequence3.yaml")
 def test_sequence3_esec_chains_every_action_on_its_prediction(tmp_path):
     result = run_command.run(SEQUENCE3, "esec", json_path=str(tmp_path / "game.json"))
     assert result["finished"] and result["failure"] is None, result["failure"]
-    # the robots' hide, gripped from above with the fingertips low, is still taken for a
-    # put_on_top (issue 12, open); any other recognition error fails
-    known = [("hide", "put_on_top")]
-    assert [(e["action"], e["predicted"]) for e in result["recognition_errors"]] in ([], known)
+    assert result["recognition_errors"] == []
     actions = result["actions"]
     assert [a["name"] for a in actions] == ["put_on_top", "shake", "take_down", "hide", "push"]
     assert [a["agent"] for a in actions] == ["left", "right"] * 2 + ["left"]
     for k, a in enumerate(actions):
-        assert a["predicted"] in (a["name"], "put_on_top" if a["name"] == "hide" else None), a
+        assert a["predicted"] == a["name"], a
         assert a["start"] < a["predicted_at"] < a["end"]
         if k + 1 < len(actions):   # the next starts on the prediction, or when its agent is free
             nxt = actions[k + 1]
