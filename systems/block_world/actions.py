@@ -173,7 +173,10 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """
     v = Variation("hide", variant, timing, seed=17, mirror=False)
     hx, hy, hz = (0.5 * s for s in HAND_SIZE)
-    cover = np.array([-0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * COVER_SIZE[2]])
+    # covers differ in height (8-12 cm): a hand on the top of one exactly the near
+    # distance tall would sit on the ESEC's 10 cm threshold in every variant
+    cover_size = (*COVER_SIZE[:2], v.uniform(0.08, 0.12, COVER_SIZE[2], "cover height"))
+    cover = np.array([-0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * cover_size[2]])
     block = np.array([0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     distractor = np.array([-0.20 + v.jitter(0.02), 0.16 + v.jitter(0.02), 0.5 * DISTRACTOR_SIZE[2]])
 
@@ -184,11 +187,11 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     path = v.carry_path()
     v.grip = v.choice((SIDE, TOP), SIDE)
     if v.grip == SIDE:
-        grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * COVER_SIZE[2]])
+        grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * cover_size[2]])
         v.grip_height = bottom
     else:  # on the cover's top, as a robot's hand does
-        grip = _top_grasp(np.zeros(3), COVER_SIZE)
-        v.grip_height = COVER_SIZE[2]
+        grip = _top_grasp(np.zeros(3), cover_size)
+        v.grip_height = cover_size[2]
     grasp = cover + grip                                   # hand centre at its grip
     over = block[:2] + grip[:2]                            # hand xy with the cover on the block
     lift = BLOCK_SIZE[2] + clearance
@@ -212,7 +215,7 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     objects = (
         SceneObject("hand", HAND, HAND_SIZE, RED),
         SceneObject("table", GROUND, TABLE_SIZE),
-        SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
+        SceneObject("cover", OBJECT, cover_size, GREEN, COVER),
         SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW),
         SceneObject("distractor", OBJECT, DISTRACTOR_SIZE, BLUE),
     )
@@ -686,13 +689,14 @@ def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
 
 
 def push(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
-    """Push: the hand touches a block from the side and slides it along the table.
+    """Push: the hand touches a block and slides it along the table.
 
-    From the side only (pushing is from the side)."""
+    From the side, or from above: a hand on its top presses it along, as one slides a
+    book or a phone across a table."""
     v = Variation("push", variant, timing)
     size = v.scale((0.05, 0.05, 0.05))
     block = np.array([-0.06 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
-    s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015), top=False)
+    s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015))
     s.phase("push")
     s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 3.0)
     _release_and_leave(s, "block")

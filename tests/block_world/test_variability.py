@@ -11,8 +11,8 @@ from esec_drake.resources import reference_file
 
 VARIANTS = range(30)
 STROKED = ("shake", "cut", "stir")
-TOP_ALLOWED = ("hide", "take_down", "put_on_top", "shake", "uncover", "cut", "chop", "stir")
-SIDE_ONLY = ("push", "lay")
+TOP_ALLOWED = ("hide", "take_down", "put_on_top", "shake", "uncover", "cut", "chop", "stir", "push")
+SIDE_ONLY = ("lay",)
 
 
 def table1():
