@@ -120,7 +120,6 @@ LANDING_DROP = 0.008    # m, the last part of the lowering, done slowly
 LEAVE_RUN, LEAVE_RISE = 0.40, 0.24
 
 
-NEAR_DISTANCE = 0.10    # m, the ESEC's near distance (Figure 1's hand stays within it)
 # m, the most a variant lifts what it carries above what it must clear: people lift a
 # few centimetres or well over a hand's breadth, so carries cross the near distance (the
 # ESEC's H,G and object-table relations then go to O / Q and back) in some variants

@@ -4,7 +4,8 @@ block and lowers it over the block onto the table (no simulation)."""
 import numpy as np
 import pytest
 
-from esec_drake.block_world.actions import BLOCK_SIZE, COVER_SIZE, HIGH_LIFT, NEAR_DISTANCE, TIMINGS, hide
+from esec_drake.block_world.actions import BLOCK_SIZE, COVER_SIZE, HIGH_LIFT, TIMINGS, hide
+from esec_drake.event_chain.relation_params import RelationParams
 
 # hide(0)'s hand path before the block world's variants were given their own style
 # (0976e49): start, (t0, t1, delta) of each submovement, the grasp and the end
@@ -63,9 +64,10 @@ def test_grip_low_on_the_side_and_within_the_near_distance(variant, timing):
     assert hand[2] >= 0.012                                # and clear of the table
     # while it carries the cover, the nominal hand's bottom stays within the near distance
     bottoms = [boxes(act, "hand", t)[2] for t in carry_times(act)]
+    near = RelationParams().near_distance
     if variant == 0:
-        assert max(bottoms) < NEAR_DISTANCE
-    assert max(bottoms) < NEAR_DISTANCE + HIGH_LIFT
+        assert max(bottoms) < near
+    assert max(bottoms) < near + HIGH_LIFT
 
 
 @pytest.mark.parametrize("timing", sorted(TIMINGS))
