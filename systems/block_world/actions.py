@@ -8,8 +8,9 @@ height and direction, the grip (from the side or from above, where the action al
 it) and its height, how it carries (in one arc, or lift, travel and lower one after the
 other) and how high (from just clear of what is below to well beyond the ESEC's near
 distance, as people do), the pauses at every grasp and release and between phases, a speed
-per phase, the number of strokes of a shake, cut or stir, and a shake's frequency and
-axis. ``timing`` picks the ranges the pauses and speeds are drawn from (``TIMINGS``:
+per phase, the number of strokes of a shake, cut or stir, a shake's frequency and
+axis, the hand's size and the objects' heights, and whether a tool is put back where it
+was or aside. ``timing`` picks the ranges the pauses and speeds are drawn from (``TIMINGS``:
 "natural", "train" or "shifted"). Variant 0 is the nominal demonstration: its geometry
 and style are fixed, and in the natural regime its timing too (the hide's is the
 paper's Figure 1 hide). No choreography is timed to make the encoder produce a column.
@@ -67,7 +68,8 @@ class Style:
     ``path`` is how the variant carries: "arc" (rise, travel and lowering blend into one
     motion) or "stepwise" (each starts when the one before has stopped).
     ``motion`` holds the action's other drawn extents (m): lift heights, clearances, a
-    stroke's length.
+    stroke's length, the hand's edge ("hand") and the objects' sizes, and how far a tool
+    travels to be put down.
     """
 
     timing: str
@@ -171,7 +173,7 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     at the release.
     """
     v = Variation("hide", variant, timing, seed=17, mirror=False)
-    hx, hy, hz = (0.5 * s for s in HAND_SIZE)
+    hx, hy, hz = (0.5 * s for s in v.hand)
     # covers differ in height (8-12 cm): a hand on the top of one exactly the near
     # distance tall would sit on the ESEC's 10 cm threshold in every variant
     cover_size = (*COVER_SIZE[:2], v.uniform(0.08, 0.12, COVER_SIZE[2], "cover height"))
@@ -189,7 +191,7 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
         grip = np.array([-(0.5 * COVER_SIZE[0] + hx), -0.01, bottom + hz - 0.5 * cover_size[2]])
         v.grip_height = bottom
     else:  # on the cover's top, as a robot's hand does
-        grip = _top_grasp(np.zeros(3), cover_size)
+        grip = _top_grasp(np.zeros(3), cover_size, v.hand)
         v.grip_height = cover_size[2]
     grasp = cover + grip                                   # hand centre at its grip
     over = block[:2] + grip[:2]                            # hand xy with the cover on the block
@@ -212,8 +214,8 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     s.phase("leave")
     s.move((-LEAVE_RUN, 0.0, LEAVE_RISE), 4.0)
     objects = (
-        SceneObject("hand", HAND, HAND_SIZE, RED),
-        SceneObject("table", GROUND, TABLE_SIZE),
+        _hand(v),
+        _table(),
         SceneObject("cover", OBJECT, cover_size, GREEN, COVER),
         SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW),
         SceneObject("distractor", OBJECT, DISTRACTOR_SIZE, BLUE),
@@ -356,6 +358,7 @@ class Variation:
         self.rng = np.random.default_rng([seed, variant])
         self._style_rng = np.random.default_rng([seed, variant, 1])
         self._timing_rng = np.random.default_rng([seed, variant, 2])
+        self._size_rng = np.random.default_rng([seed, variant, 3])
         self.variant, self.timing = variant, timing
         self.nominal = variant == 0
         self.nominal_timing = self.nominal and timing == "natural"
@@ -373,13 +376,31 @@ class Variation:
         self.grip, self.grip_height = SIDE, 0.0
         self.strokes, self.frequency, self.axis = 0, 0.0, ""
         self.path = ARC
+        # hands differ (the held-out recordings' is a 7 cm cube): a bigger hand's top
+        # and far side reach past the near distance sooner
+        edge = self.extent(0.045, 0.08, HAND_SIZE[0], "hand")
+        self.hand = (edge, edge, edge)
 
     def jitter(self, size: float) -> float:
         return 0.0 if self.nominal else float(self.rng.uniform(-size, size))
 
     def scale(self, size, spread: float = 0.08):
-        """Horizontal extents scaled by up to +-spread (heights are kept: grips rely on them)."""
+        """Horizontal extents scaled by up to +-spread (heights are drawn by ``tall``)."""
         return (size[0] * (1 + self.jitter(spread)), size[1] * (1 + self.jitter(spread)), size[2])
+
+    def extent(self, lo: float, hi: float, nominal: float, name: str) -> float:
+        """An object's (or the hand's) extent, uniform in [lo, hi] (``nominal`` in variant
+        0), from a stream of its own: the sizes were drawn after the positions and the
+        style, so adding them left both as they were. Kept in the style's motion."""
+        value = float(self._size_rng.uniform(lo, hi))
+        value = nominal if self.nominal else value
+        self.note(name, value)
+        return value
+
+    def tall(self, size, lo: float, hi: float, name: str):
+        """``size`` with its height drawn by ``extent`` (objects on a table differ in
+        height as much as in footprint; a grip on the side is placed from the height)."""
+        return (size[0], size[1], self.extent(lo, hi, size[2], name))
 
     def distractors(self, keep_out_y: float = 0.12):
         """0-3 blocks (1 in the nominal variant) in the back strip of the table, never touched."""
@@ -415,8 +436,12 @@ class Variation:
         value = float(self._style_rng.uniform(lo, hi))
         value = nominal if self.nominal else value
         if name:
-            self._motion[name] = value
+            self.note(name, value)
         return value
+
+    def note(self, name: str, value: float) -> None:
+        """Keep a drawn extent in the style's ``motion``."""
+        self._motion[name] = value
 
     def choice(self, options, nominal):
         value = options[int(self._style_rng.integers(len(options)))]
@@ -479,19 +504,19 @@ SIDE, TOP = "side", "top"   # how the hand grips: beside the object's -x face, o
 CLEAR = 0.012
 
 
-def _side_grasp(obj_centre, obj_size, hand_bottom: float):
+def _side_grasp(obj_centre, obj_size, hand_bottom: float, hand_size):
     """Hand centre beside the -x face of an object, its bottom ``hand_bottom`` above the
     table, its front face flush with the object's: the front camera then sees the two
     faces meet (a hand set back or ahead by a centimetre looks apart in the point cloud)."""
-    hx, hy, hz = (0.5 * s for s in HAND_SIZE)
+    hx, hy, hz = (0.5 * s for s in hand_size)
     return np.array([obj_centre[0] - 0.5 * obj_size[0] - hx,
                      obj_centre[1] - 0.5 * obj_size[1] + hy, hand_bottom + hz])
 
 
-def _top_grasp(obj_centre, obj_size):
+def _top_grasp(obj_centre, obj_size, hand_size):
     """Hand centre on the object's top, centred left-right, its front face flush with the
     object's (as the side grip's)."""
-    hx, hy, hz = (0.5 * s for s in HAND_SIZE)
+    hx, hy, hz = (0.5 * s for s in hand_size)
     return np.array([obj_centre[0], obj_centre[1] - 0.5 * obj_size[1] + hy,
                      obj_centre[2] + 0.5 * obj_size[2] + hz])
 
@@ -505,15 +530,16 @@ def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) ->
 
 
 def _carry(script: HandScript, delta_xy, lift: float, lower: float, seconds=(1.3, 1.5, 1.6),
-           overlap: float = 0.6):
+           overlap: float = 0.6, travel_after: float = 0.0):
     """Lift by ``lift``, travel ``delta_xy`` and come down by ``lower`` (none if 0: the
     carry ends in the air), the variant's way (``Style.path``): in one arc, the travel
-    starting with the rise and the lowering ``overlap`` nominal seconds before the travel
-    ends, or stepwise, each when the one before has stopped."""
+    starting ``travel_after`` nominal seconds into the rise (with it by default: what is
+    carried must then not be low beside a wall) and the lowering ``overlap`` nominal
+    seconds before the travel ends, or stepwise, each when the one before has stopped."""
     rise, travel, fall = seconds
     arc = script.v.path == ARC
     t0, _ = script.move((0.0, 0.0, lift), rise)
-    script.move((*delta_xy, 0.0), travel, at=t0 if arc else None)
+    script.move((*delta_xy, 0.0), travel, at=t0 + travel_after / script.speed if arc else None)
     if lower:
         script.move((0.0, 0.0, -lower), fall, overlap=overlap if arc else 0.0)
 
@@ -527,10 +553,10 @@ def _reach_and_grip(v: Variation, obj: str, obj_centre, obj_size, side_bottom,
     v.grip = v.choice((SIDE, TOP), SIDE) if top else SIDE
     if v.grip == SIDE:
         v.grip_height = v.uniform(*side_bottom)
-        grasp = _side_grasp(obj_centre, obj_size, v.grip_height)
+        grasp = _side_grasp(obj_centre, obj_size, v.grip_height, v.hand)
     else:
         v.grip_height = obj_centre[2] + 0.5 * obj_size[2]
-        grasp = _top_grasp(obj_centre, obj_size)
+        grasp = _top_grasp(obj_centre, obj_size, v.hand)
     script = _reach(v, grasp)
     script.hold("grasp", hold, grasp=obj)
     return script
@@ -554,7 +580,7 @@ def _release_and_leave(script: HandScript, obj: str, hold: float = RELEASE_PAUSE
     script.move(LEAVE, LEAVE_SECONDS)
 
 
-def _hand(): return SceneObject("hand", HAND, HAND_SIZE, RED)
+def _hand(v: Variation): return SceneObject("hand", HAND, v.hand, RED)
 def _table(): return SceneObject("table", GROUND, TABLE_SIZE)
 
 
@@ -565,6 +591,7 @@ def take_down(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     v = Variation("take_down", variant, timing)
     base_size = v.scale((0.07, 0.07, 0.04))
     top_size = v.scale((0.04, 0.04, 0.04))
+    base_size, top_size = v.tall(base_size, 0.03, 0.07, "base height"), v.tall(top_size, 0.03, 0.06, "top height")
     base = np.array([0.02 + v.jitter(0.03), v.jitter(0.02), 0.5 * base_size[2]])
     top = base + np.array([0.0, 0.0, 0.5 * (base_size[2] + top_size[2])])
     h = base_size[2]
@@ -573,7 +600,7 @@ def take_down(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     lift = v.lift(0.02, 0.03, "lift")
     _carry(s, (-0.14 + v.jitter(0.02), 0.0), lift, lift + h)
     _release_and_leave(s, "top")
-    objects = (_hand(), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
+    objects = (_hand(v), _table(), SceneObject("top", OBJECT, top_size, YELLOW),
                SceneObject("base", OBJECT, base_size, ORANGE))
     return _action("take_down", v, s, objects, {"top": top, "base": base})
 
@@ -585,6 +612,7 @@ def put_on_top(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     v = Variation("put_on_top", variant, timing)
     block_size = v.scale((0.04, 0.04, 0.04))
     base_size = v.scale((0.07, 0.07, 0.04))
+    block_size, base_size = v.tall(block_size, 0.03, 0.06, "block height"), v.tall(base_size, 0.03, 0.07, "base height")
     block = np.array([-0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * block_size[2]])
     base = np.array([0.08 + v.jitter(0.02), block[1] + v.jitter(0.005), 0.5 * base_size[2]])
     s = _reach_and_grip(v, "block", block, block_size, (CLEAR, 0.022, 0.015))
@@ -592,7 +620,7 @@ def put_on_top(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     lift = base_size[2] + v.lift(0.015, 0.025, "clearance")
     _carry(s, (base[0] - block[0], base[1] - block[1]), lift, lift - base_size[2])
     _release_and_leave(s, "block")
-    objects = (_hand(), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
+    objects = (_hand(v), _table(), SceneObject("block", OBJECT, block_size, YELLOW),
                SceneObject("base", OBJECT, base_size, ORANGE))
     return _action("put_on_top", v, s, objects, {"block": block, "base": base})
 
@@ -606,7 +634,7 @@ def shake(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     side); a quicker shake is a smaller one. The strokes are timed by the frequency, the
     other phases by their speeds."""
     v = Variation("shake", variant, timing)
-    size = v.scale((0.045, 0.045, 0.045))
+    size = v.tall(v.scale((0.045, 0.045, 0.045)), 0.035, 0.065, "block height")
     block = np.array([0.0 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
     s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015))
     s.phase("lift")
@@ -630,7 +658,7 @@ def shake(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     s.phase("put back")
     s.move((0.0, 0.0, -height), 1.0)
     _release_and_leave(s, "block")
-    objects = (_hand(), _table(), SceneObject("block", OBJECT, size, PURPLE))
+    objects = (_hand(v), _table(), SceneObject("block", OBJECT, size, PURPLE))
     return _action("shake", v, s, objects, {"block": block})
 
 
@@ -654,7 +682,7 @@ def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     plus a margin (1.2 cm up to ``HIGH_LIFT`` more), since turning the block about the
     hand swings its far bottom corner below where it started."""
     v = Variation("lay", variant, timing)
-    size = v.scale((0.04, 0.04, 0.10))
+    size = v.tall(v.scale((0.04, 0.04, 0.10)), 0.08, 0.15, "block height")
     block = np.array([-0.04 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
     s = _reach_and_grip(v, "block", block, size, (0.035, 0.05, 0.05), top=False)
     speed = s.phase("lay")
@@ -673,7 +701,7 @@ def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     tau = np.linspace(0.0, lower_at + lower_s, 400)
     up, down = min_jerk(tau / lift_s), min_jerk((tau - lower_at) / lower_s)
     angle = 0.5 * np.pi * min_jerk((tau - turn_at) / turn_s)
-    points = np.vstack([_corner_offsets(size) + offset, _corner_offsets(HAND_SIZE)])
+    points = np.vstack([_corner_offsets(size) + offset, _corner_offsets(v.hand)])
     lowest = np.array([np.min((points @ _rot_y(a).T)[:, 2]) for a in angle])
     base = hand0[2] + lowest - (hand0[2] - end_z) * down
     gain = up - down
@@ -683,7 +711,7 @@ def lay(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     s.turn((0.0, 0.5 * np.pi, 0.0), turn_s, at=t0 + turn_at / speed)
     s.move((0.0, 0.0, end_z - hand0[2] - lift), lower_s, at=t0 + lower_at / speed)
     _release_and_leave(s, "block")
-    objects = (_hand(), _table(), SceneObject("block", OBJECT, size, GREEN))
+    objects = (_hand(v), _table(), SceneObject("block", OBJECT, size, GREEN))
     return _action("lay", v, s, objects, {"block": block})
 
 
@@ -693,13 +721,13 @@ def push(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     From the side, or from above: a hand on its top presses it along, as one slides a
     book or a phone across a table."""
     v = Variation("push", variant, timing)
-    size = v.scale((0.05, 0.05, 0.05))
+    size = v.tall(v.scale((0.05, 0.05, 0.05)), 0.03, 0.07, "block height")
     block = np.array([-0.06 + v.jitter(0.03), v.jitter(0.02), 0.5 * size[2]])
     s = _reach_and_grip(v, "block", block, size, (CLEAR, 0.022, 0.015))
     s.phase("push")
     s.move((0.13 + v.jitter(0.02), v.jitter(0.01), 0.0), 3.0)
     _release_and_leave(s, "block")
-    objects = (_hand(), _table(), SceneObject("block", OBJECT, size, ORANGE))
+    objects = (_hand(v), _table(), SceneObject("block", OBJECT, size, ORANGE))
     return _action("push", v, s, objects, {"block": block})
 
 
@@ -711,8 +739,9 @@ def uncover(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     cover's far wall is 9 mm from the block); stepwise, once the rise has ended."""
     v = Variation("uncover", variant, timing)
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
-    cover = np.array([block[0], block[1], 0.5 * COVER_SIZE[2]])
-    s = _reach_and_grip(v, "cover", cover, COVER_SIZE, (CLEAR, 0.04, 0.02))
+    cover_size = v.tall(COVER_SIZE, 0.08, 0.12, "cover height")   # as the hide's
+    cover = np.array([block[0], block[1], 0.5 * cover_size[2]])
+    s = _reach_and_grip(v, "cover", cover, cover_size, (CLEAR, 0.04, 0.02))
     speed = s.phase("carry")
     rise = BLOCK_SIZE[2] + v.lift(0.02, 0.03, "clearance")
     arc = v.path == ARC
@@ -720,7 +749,7 @@ def uncover(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     s.move((-0.17 + v.jitter(0.02), 0.0, 0.0), 1.6, at=t0 + 0.7 / speed if arc else None)
     s.move((0.0, 0.0, -rise), 1.5, overlap=0.5 if arc else 0.0)
     _release_and_leave(s, "cover")
-    objects = (_hand(), _table(), SceneObject("cover", OBJECT, COVER_SIZE, GREEN, COVER),
+    objects = (_hand(v), _table(), SceneObject("cover", OBJECT, cover_size, GREEN, COVER),
                SceneObject("block", OBJECT, BLOCK_SIZE, YELLOW))
     return _action("uncover", v, s, objects, {"cover": cover, "block": block})
 
@@ -730,28 +759,44 @@ BREAD_SIZE = (0.06, 0.05, 0.04)
 
 
 def _knife_and_bread(v: Variation):
-    knife = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * KNIFE_SIZE[2]])
-    bread = np.array([0.06 + v.jitter(0.02), knife[1] + v.jitter(0.005), 0.5 * BREAD_SIZE[2]])
-    # the pieces part by less than the blade is thick, so the knife rests on both inner
-    # edges (on top of them, To) rather than exactly in the gap, where a camera's noisy
-    # boxes would flip it between "on" and "beside"
-    gap = KNIFE_SIZE[0] - 0.006
-    half = (0.5 * (BREAD_SIZE[0] - gap), BREAD_SIZE[1], BREAD_SIZE[2])
+    """Knife and bread, sized by the variant, and the two pieces the bread splits into.
+
+    The pieces part by less than the blade is thick, so that the knife rests on both
+    inner edges (on top of them, To) rather than exactly in the gap, where a camera's
+    noisy boxes would flip it between "on" and "beside". (A blade that goes on through
+    to the table, as on a board, touches the table: another event chain, which no
+    variant has; see docs/design.md "Block world".)"""
+    knife_size = (KNIFE_SIZE[0], v.extent(0.08, 0.16, KNIFE_SIZE[1], "knife length"),
+                  v.extent(0.025, 0.05, KNIFE_SIZE[2], "knife height"))
+    bread_size = v.tall(BREAD_SIZE, 0.03, 0.06, "bread height")
+    knife = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * knife_size[2]])
+    bread = np.array([0.06 + v.jitter(0.02), knife[1] + v.jitter(0.005), 0.5 * bread_size[2]])
+    gap = knife_size[0] - 0.006
+    half = (0.5 * (bread_size[0] - gap), bread_size[1], bread_size[2])
     pieces = {"piece_1": bread + np.array([-0.5 * (half[0] + gap), 0, 0]),
               "piece_2": bread + np.array([0.5 * (half[0] + gap), 0, 0])}
-    objects = (SceneObject("knife", OBJECT, KNIFE_SIZE, GREY),
-               SceneObject("bread", OBJECT, BREAD_SIZE, BROWN),
+    objects = (SceneObject("knife", OBJECT, knife_size, GREY),
+               SceneObject("bread", OBJECT, bread_size, BROWN),
                SceneObject("piece_1", OBJECT, half, BROWN), SceneObject("piece_2", OBJECT, half, BROWN))
-    return knife, bread, pieces, objects
+    return knife, knife_size, bread, bread_size, pieces, objects
+
+
+def _put_back_or_aside(v: Variation, back, aside) -> tuple[float, float]:
+    """Where a tool goes when the work is done: ``back`` where it was taken from, or
+    ``aside``, next to the work (the nominal way); the travel (x, y), m. Drawn last of
+    the style, so that the draws before it are those of before."""
+    travel = v.choice((tuple(back), tuple(aside)), tuple(aside))
+    v.note("put-down travel", float(np.hypot(*travel)))
+    return travel
 
 
 def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
     """Shared by cut and chop: take the knife (from the side or from above), split the
     bread, put the knife down beside it."""
     v = Variation(name, variant, timing)
-    knife, bread, pieces, objects = _knife_and_bread(v)
-    s = _reach_and_grip(v, "knife", knife, KNIFE_SIZE, (CLEAR, 0.022, 0.015))
-    on_bread = BREAD_SIZE[2]                       # knife bottom on the bread's top
+    knife, knife_size, bread, bread_size, pieces, objects = _knife_and_bread(v)
+    s = _reach_and_grip(v, "knife", knife, knife_size, (CLEAR, 0.022, 0.015))
+    on_bread = bread_size[2]                       # knife bottom on the bread's top
     to_bread = (bread[0] - knife[0], bread[1] - knife[1])
     s.phase("carry")
     if name == "cut":
@@ -775,13 +820,16 @@ def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
         s.phase("blow")
         _, t_split = s.move((0.0, 0.0, -height), 0.3)
     s.hold("after splitting", PHASE_PAUSE)
-    # lift the knife off the pieces, move it aside and lay it down
+    # lift the knife off the pieces, move it back or aside and lay it down
     s.phase("put down")
     lift = v.lift(0.02, 0.03, "put-down lift")
-    _carry(s, (-0.10, 0.08), lift, lift + on_bread, seconds=(1.0, 1.2, 1.2), overlap=0.5)
+    # aside: the knife's far end where the nominal knife's is
+    aside = (-0.10, 0.08 - 0.5 * (knife_size[1] - KNIFE_SIZE[1]))
+    travel = _put_back_or_aside(v, (-to_bread[0], -to_bread[1]), aside)
+    _carry(s, travel, lift, lift + on_bread, seconds=(1.0, 1.2, 1.2), overlap=0.5)
     _release_and_leave(s, "knife")
     rest = {"knife": knife, "bread": bread, **pieces}
-    return _action(name, v, s, (_hand(), _table()) + objects, rest,
+    return _action(name, v, s, (_hand(v), _table()) + objects, rest,
                    splits=(Split("bread", t_split, tuple(pieces)),))
 
 
@@ -799,25 +847,45 @@ STIR_RADIUS = 0.022
 STIR_SEGMENTS = 8   # chords per circle, each overlapping the next by half: a smooth circle
 
 
+def _travel_after(rise: float, travel: float, lift: float, need: float, clear_at: float,
+                  margin: float = 0.003) -> float:
+    """The least delay (nominal s, in steps of 0.05) of an arc's travel after its rise
+    starts for which what is carried is ``need`` + ``margin`` up by the time the travel
+    has covered the fraction ``clear_at`` of its length (where a wall begins); both
+    min-jerk, ``rise`` and ``travel`` seconds long, the rise ``lift`` high. People lift
+    over a wall before they move across it, as much as they must."""
+    t = np.linspace(0.0, rise + travel, 600)
+    height = lift * min_jerk(t / rise)
+    for delay in np.arange(0.0, rise, 0.05):
+        past = min_jerk((t - delay) / travel) >= clear_at
+        if np.all(height[past] >= need + margin):
+            return float(delay)
+    return rise
+
+
 def stir(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """Stir: a stick is put into an open container, circled inside it and taken out.
 
     Gripped from the side or from above (on its top end). A stroke is one circle about
     the bowl's centre, as one smooth motion (overlapping chords)."""
     v = Variation("stir", variant, timing)
-    stick_size = (0.015, 0.015, 0.12)
-    bowl_size = v.scale((0.09, 0.09, 0.035))
+    bowl_size = v.tall(v.scale((0.09, 0.09, 0.035)), 0.03, 0.08, "bowl height")
+    # long enough to stand in the bowl and be held above its rim
+    stick_size = (0.015, 0.015, v.extent(max(0.12, bowl_size[2] + 0.08), 0.20, 0.12, "stick length"))
     stick = np.array([-0.12 + v.jitter(0.02), v.jitter(0.02), 0.5 * stick_size[2]])
     bowl = np.array([0.06 + v.jitter(0.02), stick[1] + v.jitter(0.005), 0.5 * bowl_size[2]])
     inside = 0.012                                  # stick bottom above the table, in the bowl
     # gripped from the side, the hand stays over the bowl's rim while the stick is in it
     lowest = bowl_size[2] + CLEAR - inside
-    s = _reach_and_grip(v, "stick", stick, stick_size, (lowest, 0.05, 0.038))
+    s = _reach_and_grip(v, "stick", stick, stick_size, (lowest, max(0.05, lowest + 0.015), 0.038))
     lift = bowl_size[2] + v.lift(CLEAR, 0.015, "clearance")
     radius = v.uniform(0.016, 0.024, STIR_RADIUS, "radius")
     s.phase("carry")
-    _carry(s, (bowl[0] + radius - stick[0], bowl[1] - stick[1]), lift, lift - inside,
-           seconds=(1.0, 1.2, 1.2), overlap=0.5)
+    # in the arc the stick moves across once its bottom will pass over the bowl's rim
+    into = bowl[0] + radius - stick[0]
+    wall = (bowl[0] - 0.5 * bowl_size[0]) - (stick[0] + 0.5 * stick_size[0])
+    _carry(s, (into, bowl[1] - stick[1]), lift, lift - inside, seconds=(1.0, 1.2, 1.2),
+           overlap=0.5, travel_after=_travel_after(1.0, 1.2, lift, bowl_size[2], wall / into))
     s.hold("before stirring", PHASE_PAUSE)
     s.phase("stir")
     strokes = v.stroke_count(3)
@@ -830,10 +898,14 @@ def stir(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
         t += seg / s.speed
     s.hold("after stirring", PHASE_PAUSE)
     s.phase("put down")
-    _carry(s, (-0.10, -0.02), lift - inside + 0.01, lift + 0.01, seconds=(1.0, 1.2, 1.2),
-           overlap=0.5)
+    travel = _put_back_or_aside(v, (stick[0] - bowl[0] - radius, stick[1] - bowl[1]), (-0.10, -0.02))
+    # from the stick's left face to the bowl's left wall, inside
+    wall = (bowl[0] + radius - 0.5 * stick_size[0]) - (bowl[0] - 0.5 * bowl_size[0] + WALL)
+    rise = lift - inside + 0.01
+    _carry(s, travel, rise, lift + 0.01, seconds=(1.0, 1.2, 1.2), overlap=0.5,
+           travel_after=_travel_after(1.0, 1.2, rise, bowl_size[2] - inside, wall / -travel[0]))
     _release_and_leave(s, "stick")
-    objects = (_hand(), _table(), SceneObject("stick", OBJECT, stick_size, GREY),
+    objects = (_hand(v), _table(), SceneObject("stick", OBJECT, stick_size, GREY),
                SceneObject("bowl", OBJECT, bowl_size, ORANGE, CONTAINER))
     return _action("stir", v, s, objects, {"stick": stick, "bowl": bowl})
 

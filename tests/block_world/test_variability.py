@@ -183,3 +183,36 @@ def test_variant_zero_is_nominal_in_the_natural_regime_only():
         shifted = ACTIONS[name](0, timing="shifted").style
         assert shifted.grip == style.grip and shifted.approach == style.approach
         assert all(s != 1.0 for _, s in shifted.speeds)
+
+
+# --- bodies and where tools end up --------------------------------------------------------
+
+HELD = {"hide": "cover", "cut": "knife", "chop": "knife", "take_down": "top", "put_on_top": "block",
+        "shake": "block", "lay": "block", "push": "block", "uncover": "cover", "stir": "stick"}
+
+
+@pytest.mark.parametrize("name", sorted(ACTIONS))
+def test_hands_and_what_they_hold_differ_in_size(name):
+    """Demonstrators' hands differ (4.5-8 cm), and so do the objects, heights included."""
+    acts = actions(name)
+    hands = np.array([a.choreography.sizes["hand"] for a in acts])
+    assert np.all(hands[:, 0] == hands[:, 2]) and np.ptp(hands[:, 0]) > 0.025
+    assert hands.min() >= 0.045 and hands.max() <= 0.08
+    held = np.array([a.choreography.sizes[HELD[name]] for a in acts])
+    assert np.ptp(held[:, 2]) > 0.015, f"{name}: the {HELD[name]}'s height spreads by {np.ptp(held[:, 2]):.3f} m"
+    assert acts[0].choreography.sizes["hand"] == (0.05, 0.05, 0.05)
+
+
+def end_xy(act, name):
+    chor = act.choreography
+    return chor.pose(name, chor.end)[1][:2], chor.pose(name, 0.0)[1][:2]
+
+
+@pytest.mark.parametrize("name", ("cut", "chop", "stir"))
+def test_tools_are_put_back_where_they_were_or_aside(name):
+    tool = HELD[name]
+    moved = [float(np.linalg.norm(np.subtract(*end_xy(a, tool)))) for a in actions(name)]
+    back = [d for d in moved if d < 1e-6]
+    assert 3 <= len(back) <= 27, moved                  # both ways, in some variants each
+    assert min(d for d in moved if d >= 1e-6) > 0.05    # aside is beside the work
+    assert moved[0] > 0.05                              # the nominal puts it aside
