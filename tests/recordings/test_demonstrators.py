@@ -1,0 +1,36 @@
+"""The second held-out set (tests/recordings/demonstrators, four demonstrators written
+independently of this code): its generator's recordings load and pass its own physical
+checks, one take of each action (each demonstrator in turn). Recognition is measured by
+tests/recordings/evaluate.py, not asserted here."""
+import importlib.util
+import json
+import os
+import sys
+
+import pytest
+
+HERE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "demonstrators")
+
+
+def module(name):
+    if HERE not in sys.path:
+        sys.path.insert(0, HERE)   # check.py imports generate by name
+    spec = importlib.util.spec_from_file_location(name, os.path.join(HERE, f"{name}.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+generate, check = module("generate"), module("check")
+TAKES = [(a, generate.DEMONSTRATORS[i % len(generate.DEMONSTRATORS)], 1 + i % 2)
+         for i, a in enumerate(generate.ACTIONS)]
+
+
+@pytest.mark.parametrize("action,demonstrator,take", TAKES)
+def test_a_recording_loads_and_is_physically_sound(tmp_path, action, demonstrator, take):
+    built = generate.build(action, demonstrator, take)
+    path = tmp_path / f"{action}_{demonstrator}_{take}.json"
+    path.write_text(json.dumps(built.to_json()))
+    errors, info = check.check_one(str(path), built)
+    assert not errors, errors
+    assert info["tot"] > 2.0
