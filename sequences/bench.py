@@ -17,6 +17,12 @@
     the camera at 30 Hz with one perception for both hands, five chains and predictors,
     the Sequencer); its real-time factor (target >= 1).
 
+(g) Only with ``--study-baseline REV``, and then alone: the oracle study (300 trials,
+    ``esec study --perception oracle`` from an empty chain cache, with the libraries each
+    revision ships) at REV and at this code, alternately, ``--repeats`` times each; the
+    median wall seconds of each and their ratio (target: this code within 1.5x of the
+    baseline's). REV is extracted with ``git archive`` (``esec_drake.cli.revision``).
+
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
 The machine is noisy: compare ratios within one run, not absolute numbers across runs.
@@ -117,11 +123,51 @@ def bench_game(sequence: str = "sequence1.yaml", mode: str = "esec") -> dict:
             "rtf": run.rtf, "ok": run.report.finished and run.fault is None}
 
 
+def bench_study(baseline: str, repeats: int) -> dict:
+    """Median wall seconds of the 300-trial oracle study at ``baseline`` and at this code,
+    run alternately (each in a fresh process and an empty output folder)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    from esec_drake.cli.revision import extracted, short
+    rev = short(baseline)
+    seconds = {rev: [], "this code": []}
+    command = [sys.executable, "-m", "esec_drake.cli.study", "--perception", "oracle"]
+    with extracted(rev) as (old, old_env), tempfile.TemporaryDirectory(prefix="esec_bench_") as tmp:
+        for k in range(repeats):
+            for label, env in ((rev, old_env), ("this code", dict(os.environ))):
+                out = os.path.join(tmp, f"{len(seconds[label])}-{label.replace(' ', '_')}")
+                print(f"(g) study {k + 1}/{repeats} at {label} ...", flush=True)
+                start = time.perf_counter()
+                subprocess.run(command + ["--out", out], env=env, cwd=tmp, check=True,
+                               stdout=subprocess.DEVNULL)
+                seconds[label].append(time.perf_counter() - start)
+    return {label: statistics.median(runs) for label, runs in seconds.items()}
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog=command_prog("bench"), description=__doc__.split("\n\n")[0])
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--seconds", type=float, default=6.0, help="simulated seconds per scene run")
+    p.add_argument("--study-baseline", metavar="REV",
+                   help="only (g): the 300-trial oracle study at git revision REV and at this "
+                        "code, side by side (about 2 x 3 minutes per repeat)")
     args = p.parse_args(argv)
+    if args.repeats < 1:
+        p.error(f"--repeats must be at least 1, got {args.repeats}")
+    if args.study_baseline:
+        try:
+            times = bench_study(args.study_baseline, args.repeats)
+        except ValueError as e:
+            p.error(str(e))
+        (old, t_old), (_, t_new) = times.items()
+        print(f"{'(g) oracle study, 300 trials, empty cache':44} {'wall s':>8}  target")
+        print(f"{'    at ' + old:44} {t_old:8.1f}")
+        print(f"{'    this code':44} {t_new:8.1f}  <= 1.5 x {old}")
+        print(f"{'    ratio':44} {t_new / t_old:8.2f}")
+        return 0
     rows = [bench_tracks(args.repeats),
             bench_scene("camera", 320, 240, args.seconds, args.repeats),
             bench_scene("camera", 640, 480, args.seconds, args.repeats),

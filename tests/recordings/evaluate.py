@@ -20,13 +20,12 @@ import glob
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
-import tempfile
 from collections import Counter, defaultdict
 
 import esec_drake
+from esec_drake.block_world.actions import ACTIONS
 from esec_drake.diagrams.esec_pipeline import encode_tracks
 from esec_drake.perception.tracks_file import load_tracks
 from esec_drake.prediction.library import load_library
@@ -40,11 +39,14 @@ def _label(path: str) -> tuple[str, float | None, float | None]:
     """(true action, pause, speed) from the file's ``recording`` note or its name."""
     with open(path) as f:
         note = json.load(f).get("recording") or {}
-    m = _NAME.search(os.path.basename(path))
-    action = note.get("action") or (m and m.group("action"))
+    name = os.path.basename(path)
+    m = _NAME.search(name)
+    # or a name that starts with the action: <action>_<anything>.json
+    prefix = next((a for a in sorted(ACTIONS, key=len, reverse=True) if name.startswith(a + "_")), None)
+    action = note.get("action") or (m and m.group("action")) or prefix
     if not action:
         raise ValueError(f"{path}: cannot tell the action (no 'recording' note, name not "
-                         "<action>_p<pause>_s<speed>.json)")
+                         "<action>_p<pause>_s<speed>.json or <action>_*.json)")
     pause = note.get("pause", float(m.group("pause")) if m else None)
     speed = note.get("speed", float(m.group("speed")) if m else None)
     return action, pause, speed
@@ -129,11 +131,6 @@ def table(summary: dict, actions: list[str]) -> str:
     return "\n".join(lines)
 
 
-# The import package's folders (pyproject's package-dir): esec_drake is systems/.
-_SUBPACKAGES = {"diagrams": "diagrams", "cli": "sequences", "libraries": "libraries",
-                "models": "models", "reference": "reference"}
-
-
 def code_description() -> str:
     """Where esec_drake comes from, and its git revision (with uncommitted edits or not)."""
     root = os.path.dirname(os.path.realpath(os.path.dirname(esec_drake.__file__)))
@@ -150,26 +147,12 @@ def code_description() -> str:
 
 def _run_at_commit(rev: str, argv: list[str]) -> int:
     """Extract ``rev`` of the checkout esec_drake comes from and re-run there."""
-    checkout = os.path.dirname(os.path.realpath(os.path.dirname(esec_drake.__file__)))
-    rev = subprocess.run(["git", "-C", checkout, "rev-parse", "--short", rev], check=True,
-                         capture_output=True, text=True).stdout.strip()
-    tmp = tempfile.mkdtemp(prefix="esec_at_")
-    try:
-        tree = os.path.join(tmp, "tree")
-        os.makedirs(tree)
-        archive = subprocess.run(["git", "-C", checkout, "archive", rev], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", tree], input=archive, check=True)
-        for sub, folder in _SUBPACKAGES.items():
-            os.symlink(os.path.join(tree, folder), os.path.join(tree, "systems", sub))
-        os.makedirs(os.path.join(tmp, "path"))
-        os.symlink(os.path.join(tree, "systems"), os.path.join(tmp, "path", "esec_drake"))
-        env = dict(os.environ, PYTHONPATH=os.path.join(tmp, "path"))
-        print(f"code: {checkout} at commit {rev} (extracted to {tree})", flush=True)
+    from esec_drake.cli.revision import checkout, extracted, short  # not in old revisions
+    rev = short(rev)
+    with extracted(rev) as (tmp, env):
+        print(f"code: {checkout()} at commit {rev} (extracted to {tmp})", flush=True)
         return subprocess.run([sys.executable, os.path.abspath(__file__), *argv, "--quiet-code"],
                               env=env, cwd=tmp).returncode
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def main(argv=None) -> int:
