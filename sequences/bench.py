@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import copy
 import statistics
+import sys
 import time
 
 import numpy as np
@@ -128,7 +129,6 @@ def bench_study(baseline: str, repeats: int) -> dict:
     run alternately (each in a fresh process and an empty output folder)."""
     import os
     import subprocess
-    import sys
     import tempfile
 
     from esec_drake.cli.revision import extracted, short
@@ -141,9 +141,13 @@ def bench_study(baseline: str, repeats: int) -> dict:
                 out = os.path.join(tmp, f"{len(seconds[label])}-{label.replace(' ', '_')}")
                 print(f"(g) study {k + 1}/{repeats} at {label} ...", flush=True)
                 start = time.perf_counter()
-                subprocess.run(command + ["--out", out], env=env, cwd=tmp, check=True,
-                               stdout=subprocess.DEVNULL)
+                # its progress bar would interleave with these lines: kept, shown on failure
+                run = subprocess.run(command + ["--out", out], env=env, cwd=tmp,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
                 seconds[label].append(time.perf_counter() - start)
+                if run.returncode:
+                    raise RuntimeError(f"the study at {label} failed (exit {run.returncode}):\n"
+                                       + run.stderr[-2000:])
     return {label: statistics.median(runs) for label, runs in seconds.items()}
 
 
@@ -162,6 +166,9 @@ def main(argv=None) -> int:
             times = bench_study(args.study_baseline, args.repeats)
         except ValueError as e:
             p.error(str(e))
+        except RuntimeError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 1
         (old, t_old), (_, t_new) = times.items()
         print(f"{'(g) oracle study, 300 trials, empty cache':44} {'wall s':>8}  target")
         print(f"{'    at ' + old:44} {t_old:8.1f}")

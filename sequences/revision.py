@@ -39,7 +39,7 @@ def short(rev: str) -> str:
 def extracted(rev: str) -> Iterator[tuple[str, dict]]:
     """(folder, environment): ``rev`` extracted under ``folder``/tree, and ``os.environ``
     with a PYTHONPATH under which ``import esec_drake`` is that revision's. The folder
-    is removed afterwards."""
+    is removed afterwards. ValueError if ``rev`` predates the package layout."""
     tmp = tempfile.mkdtemp(prefix="esec_at_")
     try:
         tree = os.path.join(tmp, "tree")
@@ -47,8 +47,12 @@ def extracted(rev: str) -> Iterator[tuple[str, dict]]:
         archive = subprocess.run(["git", "-C", checkout(), "archive", rev], check=True,
                                  capture_output=True).stdout
         subprocess.run(["tar", "-x", "-C", tree], input=archive, check=True)
-        with open(os.path.join(tree, "pyproject.toml"), "rb") as f:
-            folders = tomllib.load(f)["tool"]["setuptools"]["package-dir"]
+        try:
+            with open(os.path.join(tree, "pyproject.toml"), "rb") as f:
+                folders = tomllib.load(f)["tool"]["setuptools"]["package-dir"]
+        except (OSError, KeyError, tomllib.TOMLDecodeError):
+            raise ValueError(f"{rev} is not laid out as the package esec_drake (no "
+                             "[tool.setuptools.package-dir] in its pyproject.toml)") from None
         root = folders.pop("esec_drake")
         for package, folder in folders.items():
             os.symlink(os.path.join(tree, folder),
