@@ -203,7 +203,7 @@ def test_hands_and_what_they_hold_differ_in_size(name):
     assert acts[0].choreography.sizes["hand"] == (0.05, 0.05, 0.05)
 
 
-def end_xy(act, name):
+def end_and_start_xy(act, name):
     chor = act.choreography
     return chor.pose(name, chor.end)[1][:2], chor.pose(name, 0.0)[1][:2]
 
@@ -211,7 +211,7 @@ def end_xy(act, name):
 @pytest.mark.parametrize("name", ("cut", "chop", "stir"))
 def test_tools_are_put_back_where_they_were_or_aside(name):
     tool = HELD[name]
-    moved = [float(np.linalg.norm(np.subtract(*end_xy(a, tool)))) for a in actions(name)]
+    moved = [float(np.linalg.norm(np.subtract(*end_and_start_xy(a, tool)))) for a in actions(name)]
     back = [d for d in moved if d < 1e-6]
     assert 3 <= len(back) <= 27, moved                  # both ways, in some variants each
     assert min(d for d in moved if d >= 1e-6) > 0.05    # aside is beside the work
