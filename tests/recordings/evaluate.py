@@ -6,7 +6,7 @@ Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py)
 it with the project's pipeline (``encode_tracks``), predicts its action causally with the
 default template library in ESEC mode (on the chain) and SEC mode (on ``esec.sec()``), and
 prints per action correct / wrong / unknown (with the classes the wrong ones were taken
-for), per pause and per speed, the totals, and a JSON summary (last line, or to --json).
+for), per pause, per speed and per demonstrator where the files say them, the totals, and a JSON summary (last line, or to --json).
 
 The code evaluated is whatever ``esec_drake`` imports (the checkout's working tree, with
 any uncommitted edits). ``--commit REV`` evaluates a committed revision instead: it is
@@ -33,12 +33,15 @@ from esec_drake.prediction.predictor_core import predict
 
 _NAME = re.compile(r"(?P<action>[a-z_]+)_p(?P<pause>[0-9.]+)_s(?P<speed>[0-9.]+)\.json$")
 MODES = ("esec", "sec")
+GROUPS = ("pause", "speed", "demonstrator")   # the tables by what a recording varies
 
 
-def _label(path: str) -> tuple[str, float | None, float | None]:
-    """(true action, pause, speed) from the file's ``recording`` note or its name."""
+def _label(path: str) -> tuple[str, float | None, float | None, str | None]:
+    """(true action, pause, speed, demonstrator) from the file's ``recording`` (or
+    ``meta``, as the demonstrators set writes it) note or its name."""
     with open(path) as f:
-        note = json.load(f).get("recording") or {}
+        data = json.load(f)
+    note = data.get("recording") or data.get("meta") or {}
     name = os.path.basename(path)
     m = _NAME.search(name)
     # or a name that starts with the action: <action>_<anything>.json
@@ -49,7 +52,7 @@ def _label(path: str) -> tuple[str, float | None, float | None]:
                          "<action>_p<pause>_s<speed>.json or <action>_*.json)")
     pause = note.get("pause", float(m.group("pause")) if m else None)
     speed = note.get("speed", float(m.group("speed")) if m else None)
-    return action, pause, speed
+    return action, pause, speed, note.get("demonstrator")
 
 
 def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
@@ -57,11 +60,12 @@ def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
     libraries = libraries or {mode: load_library(None, mode) for mode in MODES}
     results = []
     for path in paths:
-        action, pause, speed = _label(path)
+        action, pause, speed, demonstrator = _label(path)
         tracks = load_tracks(path)
         esec = encode_tracks(tracks)
         row = {"file": os.path.basename(path), "action": action, "pause": pause,
-               "speed": speed, "columns": len(esec.columns), "tot": esec.tot}
+               "speed": speed, "demonstrator": demonstrator, "columns": len(esec.columns),
+               "tot": esec.tot}
         for mode in MODES:
             chain = esec if mode == "esec" else esec.sec()
             p = predict(libraries[mode], chain)
@@ -74,13 +78,20 @@ def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
     return results
 
 
+def _group_order(item):
+    """Numbers in order, then names in order, then None (not known)."""
+    k = item[0]
+    return (k is None, isinstance(k, str), k if isinstance(k, (int, float)) else str(k))
+
+
 def summarise(results: list[dict]) -> dict:
-    """Counts per action (with the wrong classes), per pause, per speed and in total."""
+    """Counts per action (with the wrong classes), per pause, per speed, per
+    demonstrator and in total."""
     out: dict = {"recordings": len(results)}
     for mode in MODES:
         per_action: dict = defaultdict(lambda: {"correct": 0, "wrong": 0, "unknown": 0,
                                                 "wrong_as": Counter()})
-        by = {"pause": defaultdict(Counter), "speed": defaultdict(Counter)}
+        by = {key: defaultdict(Counter) for key in GROUPS}
         total = Counter()
         for r in results:
             o = r[mode]["outcome"]
@@ -88,18 +99,17 @@ def summarise(results: list[dict]) -> dict:
             cell[o] += 1
             if o == "wrong":
                 cell["wrong_as"][r[mode]["predicted"]] += 1
-            by["pause"][r["pause"]][o] += 1
-            by["speed"][r["speed"]][o] += 1
+            for key in GROUPS:
+                by[key][r[key]][o] += 1
             total[o] += 1
         out[mode] = {
             "total": {k: total[k] for k in ("correct", "wrong", "unknown")},
             "per_action": {a: {**{k: v for k, v in c.items() if k != "wrong_as"},
                                "wrong_as": dict(c["wrong_as"].most_common())}
                            for a, c in per_action.items()},
-            "per_pause": {str(k): {o: v[o] for o in ("correct", "wrong", "unknown")}
-                          for k, v in sorted(by["pause"].items(), key=lambda kv: kv[0] or 0)},
-            "per_speed": {str(k): {o: v[o] for o in ("correct", "wrong", "unknown")}
-                          for k, v in sorted(by["speed"].items(), key=lambda kv: kv[0] or 0)},
+            **{f"per_{key}": {str(k): {o: v[o] for o in ("correct", "wrong", "unknown")}
+                              for k, v in sorted(by[key].items(), key=_group_order)}
+               for key in GROUPS},
         }
     return out
 
@@ -121,12 +131,16 @@ def table(summary: dict, actions: list[str]) -> str:
     te, ts = summary["esec"]["total"], summary["sec"]["total"]
     lines.append(f"{'total':<11} | {te['correct']:>5} /{te['wrong']:>4} /{te['unknown']:>4}  "
                  f"{'':<34} | {ts['correct']:>4} /{ts['wrong']:>4} /{ts['unknown']:>4}")
-    for key in ("per_pause", "per_speed"):
+    for key in (f"per_{g}" for g in GROUPS):
+        if list(summary["esec"][key]) == ["None"]:   # not known for this set
+            continue
         lines.append("")
-        lines.append(f"{key.replace('per_', 'by '):<11} | ESEC ok/wrong/unk | SEC ok/wrong/unk")
+        label = key.replace("per_", "by ")
+        w = max(11, len(label))
+        lines.append(f"{label:<{w}} | ESEC ok/wrong/unk | SEC ok/wrong/unk")
         for value, e in summary["esec"][key].items():
             s = summary["sec"][key][value]
-            lines.append(f"{value:<11} | {e['correct']:>5} /{e['wrong']:>4} /{e['unknown']:>4}  "
+            lines.append(f"{value:<{w}} | {e['correct']:>5} /{e['wrong']:>4} /{e['unknown']:>4}  "
                          f" | {s['correct']:>4} /{s['wrong']:>4} /{s['unknown']:>4}")
     return "\n".join(lines)
 

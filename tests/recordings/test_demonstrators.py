@@ -12,10 +12,10 @@ import pytest
 HERE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "demonstrators")
 
 
-def module(name):
+def module(name, folder=HERE):
     if HERE not in sys.path:
         sys.path.insert(0, HERE)   # check.py imports generate by name
-    spec = importlib.util.spec_from_file_location(name, os.path.join(HERE, f"{name}.py"))
+    spec = importlib.util.spec_from_file_location(f"recordings_{name}", os.path.join(folder, f"{name}.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -34,3 +34,21 @@ def test_a_recording_loads_and_is_physically_sound(tmp_path, action, demonstrato
     errors, info = check.check_one(str(path), built)
     assert not errors, errors
     assert info["tot"] > 2.0
+
+
+def test_evaluate_reports_by_demonstrator_and_not_by_unknown_pause(tmp_path, capsys):
+    """evaluate.py on this set: the action from the file name, the demonstrator from its
+    ``meta`` note, and no pause or speed table (the set does not vary them one by one)."""
+    evaluate = module("evaluate", os.path.dirname(HERE))
+    for demonstrator in ("anna", "ben"):
+        built = generate.build("push", demonstrator, 1)
+        (tmp_path / f"push_{demonstrator}_1.json").write_text(json.dumps(built.to_json()))
+    out = tmp_path / "summary.json"
+    assert evaluate.main([str(tmp_path), "--json", str(out)]) == 0
+    summary = json.loads(out.read_text())["summary"]
+    esec = summary["esec"]
+    assert summary["recordings"] == 2 and sum(esec["total"].values()) == 2
+    assert set(esec["per_demonstrator"]) == {"anna", "ben"} and list(esec["per_pause"]) == ["None"]
+    text = capsys.readouterr().out
+    assert "by demonstrator" in text and "by pause" not in text
+
