@@ -6,7 +6,8 @@ Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py)
 it with the project's pipeline (``encode_tracks``), predicts its action causally with the
 default template library in ESEC mode (on the chain) and SEC mode (on ``esec.sec()``), and
 prints per action correct / wrong / unknown (with the classes the wrong ones were taken
-for), per pause, per speed and per demonstrator where the files say them, the totals, and a JSON summary (last line, or to --json).
+for), per pause, per speed and per demonstrator where the files say them, the totals,
+and a JSON summary (last line, or to --json).
 
 The code evaluated is whatever ``esec_drake`` imports (the checkout's working tree, with
 any uncommitted edits). ``--commit REV`` evaluates a committed revision instead: it is
