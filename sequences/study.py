@@ -194,8 +194,7 @@ def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
         save_library(libraries[mode], files[mode])
         cal = libraries[mode].meta.get("calibration", {})
         print(f"{mode.upper()} library ({args.alignment}, ratio {args.ratio:g}): "
-              f"high {libraries[mode].high:g}, "
-              f"gap {libraries[mode].gap:g}, "
+              f"high {libraries[mode].high:g}, gap {libraries[mode].gap:g}, "
               f"{cal.get('errors', '?')} training errors, {cal.get('unknown', '?')} unknown "
               f"({time.perf_counter() - start:.1f} s) -> {files[mode]}")
     return libraries

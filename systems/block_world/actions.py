@@ -114,6 +114,9 @@ class BlockWorldAction:
 RED, GREEN, YELLOW, BLUE = (0.85, 0.1, 0.1, 1), (0.2, 0.7, 0.3, 1), (0.95, 0.8, 0.1, 1), (0.2, 0.35, 0.85, 1)
 HAND_SIZE = (0.05, 0.05, 0.05)
 COVER_SIZE = (0.07, 0.07, 0.10)   # open-bottom: walls 6 mm, inner 58 mm
+# m, the covers' heights over the variants (hide, uncover): a hand on the top of a cover
+# exactly the near distance tall would sit on the ESEC's 10 cm threshold in every variant
+COVER_HEIGHTS = (0.08, 0.12)
 BLOCK_SIZE = (0.04, 0.04, 0.04)
 DISTRACTOR_SIZE = (0.04, 0.04, 0.06)
 GRIP_HEIGHT = 0.035     # m, hand bottom above the table while it holds the cover
@@ -174,9 +177,7 @@ def hide(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     """
     v = Variation("hide", variant, timing, seed=17, mirror=False)
     hx, hy, hz = (0.5 * s for s in v.hand)
-    # covers differ in height (8-12 cm): a hand on the top of one exactly the near
-    # distance tall would sit on the ESEC's 10 cm threshold in every variant
-    cover_size = (*COVER_SIZE[:2], v.uniform(0.08, 0.12, COVER_SIZE[2], "cover height"))
+    cover_size = (*COVER_SIZE[:2], v.uniform(*COVER_HEIGHTS, COVER_SIZE[2], "cover height"))
     cover = np.array([-0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * cover_size[2]])
     block = np.array([0.10 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
     distractor = np.array([-0.20 + v.jitter(0.02), 0.16 + v.jitter(0.02), 0.5 * DISTRACTOR_SIZE[2]])
@@ -739,7 +740,7 @@ def uncover(variant: int = 0, timing: str = "natural") -> BlockWorldAction:
     cover's far wall is 9 mm from the block); stepwise, once the rise has ended."""
     v = Variation("uncover", variant, timing)
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * BLOCK_SIZE[2]])
-    cover_size = v.tall(COVER_SIZE, 0.08, 0.12, "cover height")   # as the hide's
+    cover_size = v.tall(COVER_SIZE, *COVER_HEIGHTS, "cover height")
     cover = np.array([block[0], block[1], 0.5 * cover_size[2]])
     s = _reach_and_grip(v, "cover", cover, cover_size, (CLEAR, 0.04, 0.02))
     speed = s.phase("carry")
@@ -792,7 +793,7 @@ def _put_back_or_aside(v: Variation, back, aside) -> tuple[float, float]:
 
 def _cut_or_chop(name: str, variant: int, timing: str) -> BlockWorldAction:
     """Shared by cut and chop: take the knife (from the side or from above), split the
-    bread, put the knife down beside it."""
+    bread, put the knife back where it was or down beside the pieces."""
     v = Variation(name, variant, timing)
     knife, knife_size, bread, bread_size, pieces, objects = _knife_and_bread(v)
     s = _reach_and_grip(v, "knife", knife, knife_size, (CLEAR, 0.022, 0.015))

@@ -25,7 +25,6 @@ import subprocess
 import sys
 from collections import Counter, defaultdict
 
-import esec_drake
 from esec_drake.block_world.actions import ACTIONS
 from esec_drake.diagrams.esec_pipeline import encode_tracks
 from esec_drake.perception.tracks_file import load_tracks
@@ -148,7 +147,8 @@ def table(summary: dict, actions: list[str]) -> str:
 
 def code_description() -> str:
     """Where esec_drake comes from, and its git revision (with uncommitted edits or not)."""
-    root = os.path.dirname(os.path.realpath(os.path.dirname(esec_drake.__file__)))
+    from esec_drake.cli.revision import checkout  # not in old revisions: imported here
+    root = checkout()
     try:
         rev = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], check=True,
                              capture_output=True, text=True).stdout.strip()

@@ -4,7 +4,7 @@ thresholds, as ``libraries/block_world_{esec,sec}.json``.
 
 Two forms, both behind the ``slow`` marker:
 
-- reduced (always, so in CI's ``make test``; about 10 s): the training chains of two
+- reduced (always, so in CI's ``make test``; about a minute: 100 training chains of each): the training chains of two
   classes are simulated and must equal those classes' committed templates, cell for cell;
   both modes are then calibrated on them plus the committed templates of the other
   classes (every training chain is a template) and must give the
