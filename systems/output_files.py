@@ -34,6 +34,11 @@ def check_output_path(path: str) -> str:
         raise OutputError(f"{path}: {parent} is not a directory")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(f"{path}: {parent} is not writable")
+    try:   # permissions are not the whole story (/proc, a read-only mount, a full disk)
+        with tempfile.TemporaryFile(dir=parent):
+            pass
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write in {parent}: {e.strerror or e}") from None
     return full
 
 

@@ -43,6 +43,7 @@ import json
 import math
 import os
 import re
+import zipfile
 from dataclasses import dataclass, field
 from itertools import chain
 
@@ -316,6 +317,8 @@ def _unique_keys(pairs: list) -> dict:
 
 
 def _read_json(path: str):
+    if os.path.isdir(path):
+        raise TracksError(path, "file", "is a directory, not a tracks file")
     with open(path, "rb") as f:
         raw = f.read()
     try:
@@ -468,15 +471,27 @@ def default_clouds_path(path: str | os.PathLike) -> str:
     return os.path.splitext(os.fspath(path))[0] + ".clouds.npz"
 
 
+def _starts_with(path: str, magic: bytes) -> bool:
+    with open(path, "rb") as f:
+        return f.read(len(magic)) == magic
+
+
 def _load_clouds(npz_path: str, names: tuple, visible: np.ndarray) -> list:
     frame_count, n = visible.shape
     index = {name: i for i, name in enumerate(names)}
     clouds: list[list[np.ndarray | None]] = [[None] * n for _ in range(frame_count)]
+    if os.path.isdir(npz_path):
+        raise TracksError(npz_path, "clouds", "is a directory, not an .npz archive")
+    if os.path.exists(npz_path) and not zipfile.is_zipfile(npz_path) \
+            and not _starts_with(npz_path, b"\x93NUMPY"):   # (a .npy: said below)
+        # (np.load would try it as a pickle, and say so)
+        raise TracksError(npz_path, "clouds", "not an .npz archive (a zip of .npy arrays, "
+                          "as numpy.savez writes)")
     try:
         archive = np.load(npz_path, allow_pickle=False)
     except OSError:  # missing or unreadable: the caller's OSError, as for the JSON
         raise
-    except Exception as e:  # not a zip, or a pickle we refuse to run
+    except Exception as e:  # a damaged zip, or a pickle we refuse to run
         raise TracksError(npz_path, "clouds", f"not a readable .npz archive: {e}") from None
     if not hasattr(archive, "files"):  # a bare .npy array, not an archive
         raise TracksError(npz_path, "clouds", "expected an .npz archive of arrays named "

@@ -225,13 +225,25 @@ def test_bad_clouds(tmp_path, arrays, frame, field, says):
     assert_error(caught.value, npz, field, frame, says)
 
 
+def test_a_directory_as_the_tracks_or_the_clouds_file(tmp_path):
+    with pytest.raises(TracksError) as caught:
+        load_tracks(tmp_path)
+    assert_error(caught.value, tmp_path, "file", None, "is a directory")
+    path = write(tmp_path, good_data())
+    (tmp_path / "walk.clouds.npz").mkdir()
+    with pytest.raises(TracksError) as caught:
+        load_tracks(path)
+    assert_error(caught.value, tmp_path / "walk.clouds.npz", "clouds", None, "is a directory")
+
+
 def test_clouds_file_not_an_archive(tmp_path):
     path = write(tmp_path, good_data())
     npz = tmp_path / "walk.clouds.npz"
     npz.write_text("not a zip")
     with pytest.raises(TracksError) as caught:
         load_tracks(path)
-    assert_error(caught.value, npz, "clouds", None, "not a readable .npz")
+    assert_error(caught.value, npz, "clouds", None, "not an .npz archive")
+    assert "pickle" not in str(caught.value)
     np.save(tmp_path / "single.npy", cup_points())
     with pytest.raises(TracksError) as caught:
         load_tracks(path, clouds=tmp_path / "single.npy")
