@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import (
     Meshcat,
     MeshcatParams,
@@ -60,6 +59,7 @@ from esec_drake.output_files import atomic_path, write_text
 from esec_drake.perception.observations import ObjectObservations, View
 from esec_drake.perception.tracks_file import Tracks, tracks_from_arrays
 from esec_drake.resources import models_folder, resolve_model_url, scene_file
+from esec_drake.scenario_files import load_typed
 
 SCENARIO = scene_file("scenes/block_world.yaml")
 SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
@@ -110,9 +110,9 @@ class BlockWorldScenario:
 
 
 def load_scenario(path: str, **overrides) -> BlockWorldScenario:
-    """Read a scenario YAML file (typed) and apply keyword overrides."""
-    scenario = yaml_load_typed(schema=BlockWorldScenario, filename=path,
-                               defaults=BlockWorldScenario())
+    """Read a scenario YAML file (typed; ScenarioError, one line naming file and field,
+    on a mistake in it) and apply keyword overrides."""
+    scenario = load_typed(BlockWorldScenario, path)
     return dataclasses.replace(scenario, **overrides)
 
 

@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig  # noqa: F401
@@ -50,6 +49,7 @@ from esec_drake.robot.commands import ActionTargets, RobotCommand
 from esec_drake.robot.dmp_trajectory_source import DmpTrajectorySource, hand_down
 from esec_drake.robot.grasp_monitor import GraspMonitor, MonitoredRobot, declare_grasp_welds
 from esec_drake.robot.hand_controller import HandController
+from esec_drake.scenario_files import load_typed
 
 SCENARIO = scene_file("scenes/robot_cell.yaml")
 # Where a recording's viewer starts (world frame, metres): in front of the table (1.4 m x
@@ -129,8 +129,9 @@ class RobotCellScenario:
 
 
 def load_scenario(path: str = SCENARIO, **overrides) -> RobotCellScenario:
-    scenario = yaml_load_typed(schema=RobotCellScenario, filename=path,
-                               defaults=RobotCellScenario())
+    """The robot-cell scenario file (ScenarioError, one line naming file and field, on a
+    mistake in it)."""
+    scenario = load_typed(RobotCellScenario, path)
     return dataclasses.replace(scenario, **overrides)
 
 

@@ -23,7 +23,6 @@ import os
 import time
 from dataclasses import dataclass, field
 
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import DiagramBuilder
 
@@ -42,10 +41,11 @@ from esec_drake.diagrams.robot_cell import (
 )
 from esec_drake.game.observation_gate import ObservationGate
 from esec_drake.game.sequencer import Sequencer
-from esec_drake.game.sequencer_core import SequenceStep
+from esec_drake.game.sequencer_core import MODES, SequenceStep
+from esec_drake.robot.action_plans import ACTIONS as ROBOT_ACTIONS
 from esec_drake.robot.grasp_monitor import GraspMonitor
+from esec_drake.scenario_files import ScenarioError, load_typed
 
-MODES = ("none", "sec", "esec")
 PREDICT_AMONG = ("library", "remaining")
 
 
@@ -69,22 +69,59 @@ class SequenceScenario:
 
 
 def load_sequence(path: str, **overrides) -> SequenceScenario:
-    scenario = yaml_load_typed(schema=SequenceScenario, filename=path,
-                               defaults=SequenceScenario())
+    """The sequence file ``path`` with ``overrides``, checked before anything is built:
+    any mistake is a ScenarioError naming the file (the sequence or its cell file) and
+    the field."""
+    scenario = load_typed(SequenceScenario, path)
     scenario = dataclasses.replace(scenario, **overrides)
     # the cell file is named relative to the sequence file's folder
     scenario = dataclasses.replace(
         scenario, cell=os.path.join(os.path.dirname(os.path.abspath(path)), scenario.cell))
-    if scenario.mode not in MODES:
-        raise ValueError(f"unknown mode {scenario.mode!r}; valid: {', '.join(MODES)}")
-    if scenario.predict_among not in PREDICT_AMONG:
-        raise ValueError(f"{path}: unknown predict_among {scenario.predict_among!r}; "
-                         f"valid: {', '.join(PREDICT_AMONG)}")
-    if len(scenario.agents) != 2 or len(set(scenario.agents)) != 2:
-        raise ValueError(f"{path}: agents must be two different robots, got {scenario.agents}")
-    if not scenario.actions:
-        raise ValueError(f"{path}: no actions")
+    check_sequence(path, scenario)
     return scenario
+
+
+def check_sequence(path: str, scenario: SequenceScenario) -> None:
+    """Everything a game needs of its scenario and cell file: modes, names that exist
+    (actions, robots, the configuration and its objects for each action), times."""
+    def bad(field, problem):
+        raise ScenarioError(path, field, problem)
+
+    if scenario.mode not in MODES:
+        bad("mode", f"unknown mode {scenario.mode!r}; valid: {', '.join(MODES)}")
+    if scenario.predict_among not in PREDICT_AMONG:
+        bad("predict_among", f"unknown {scenario.predict_among!r}; valid: "
+            f"{', '.join(PREDICT_AMONG)}")
+    if not scenario.actions:
+        bad("actions", "no actions")
+    for k, action in enumerate(scenario.actions):
+        if action not in ROBOT_ACTIONS:
+            bad(f"actions[{k}]", f"unknown action {action!r}; the robots do "
+                f"{', '.join(ROBOT_ACTIONS)}")
+    if not scenario.start_time >= 0:
+        bad("start_time", f"must be >= 0 s, got {scenario.start_time}")
+    if not scenario.timeout > 0:
+        bad("timeout", f"must be > 0 s, got {scenario.timeout}")
+    if not scenario.start_time < scenario.timeout:
+        bad("start_time", f"{scenario.start_time} s is not before the timeout "
+            f"({scenario.timeout} s): the game would never start")
+    if len(scenario.agents) != 2 or len(set(scenario.agents)) != 2:
+        bad("agents", f"must be two different robots, got {scenario.agents}")
+    if not os.path.isfile(scenario.cell):
+        bad("cell", f"{scenario.cell}: no such file")
+    cell = load_scenario(scenario.cell)
+    for k, agent in enumerate(scenario.agents):
+        if agent not in cell.robots:
+            bad(f"agents[{k}]", f"unknown robot {agent!r}; {scenario.cell} has "
+                f"{', '.join(cell.robots)}")
+    if scenario.config not in cell.configurations:
+        bad("config", f"unknown configuration {scenario.config!r}; {scenario.cell} has "
+            f"{', '.join(cell.configurations)}")
+    for k, action in enumerate(scenario.actions):
+        try:
+            cell.targets(scenario.config, action)
+        except ValueError as e:
+            bad(f"actions[{k}]", f"{e} (in {scenario.cell})")
 
 
 @dataclass
@@ -101,8 +138,12 @@ class RobotGame:
     robot_models: list
 
 
-def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None) -> RobotGame:
-    scenario = load_scenario(sequence.cell)
+def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None,
+                     perception: str | None = None) -> RobotGame:
+    """The game's Diagram; ``perception`` ("camera" or "oracle") overrides the cell
+    file's."""
+    overrides = {} if perception is None else {"perception": perception}
+    scenario = load_scenario(sequence.cell, **overrides)
     steps = [SequenceStep(action, sequence.agents[k % 2], scenario.targets(sequence.config, action))
              for k, action in enumerate(sequence.actions)]
     for agent in sequence.agents:
@@ -158,10 +199,11 @@ class GameRun(TimedRun):
 
 
 def simulate_game(sequence: SequenceScenario, record: str | None = None,
-                  svg: str | None = None, progress=None) -> GameRun:
+                  svg: str | None = None, progress=None,
+                  perception: str | None = None) -> GameRun:
     """Run the sequence until its last action ends, a fault ends it, or the timeout."""
     meshcat = local_meshcat() if record else None
-    game = build_robot_game(sequence, meshcat)
+    game = build_robot_game(sequence, meshcat, perception)
     simulator, root = start_simulation(game.diagram, game.monitor, game.visualizer, svg)
     sequencer_context = game.sequencer.GetMyContextFromRoot(root)
     start = time.perf_counter()
