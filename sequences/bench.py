@@ -26,10 +26,11 @@
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
 The machine is noisy: compare ratios within one run, not absolute numbers across runs.
+A bad option: exit status 2 and one line; a baseline study that fails: exit status 1
+(esec_drake.cli.common).
 """
 from __future__ import annotations
 
-import argparse
 import copy
 import statistics
 import sys
@@ -37,7 +38,7 @@ import time
 
 import numpy as np
 
-from esec_drake.cli.main import prog as command_prog
+from esec_drake.cli.common import EXIT_UNFINISHED, BadInput, CommandParser, in_range, log, run_main
 
 CAMERA_RATE = 30.0
 
@@ -151,24 +152,33 @@ def bench_study(baseline: str, repeats: int) -> dict:
     return {label: statistics.median(runs) for label, runs in seconds.items()}
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog=command_prog("bench"), description=__doc__.split("\n\n")[0])
-    p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--seconds", type=float, default=6.0, help="simulated seconds per scene run")
+def parser() -> CommandParser:
+    p = CommandParser("bench", __doc__)
+    p.add_argument("--repeats", type=int, default=3, help="runs of each benchmark, 1..100; "
+                   "the median is reported (default 3)")
+    p.add_argument("--seconds", type=float, default=6.0,
+                   help="simulated seconds per scene run, 0.5..120 (default 6)")
     p.add_argument("--study-baseline", metavar="REV",
                    help="only (g): the 300-trial oracle study at git revision REV and at this "
                         "code, side by side (about 2 x 3 minutes per repeat)")
-    args = p.parse_args(argv)
-    if args.repeats < 1:
-        p.error(f"--repeats must be at least 1, got {args.repeats}")
+    return p
+
+
+def main(argv=None) -> int:
+    return run_main(parser(), bench, argv)
+
+
+def bench(args) -> int:
+    in_range(args.repeats, "--repeats", 1, 100, integer=True)
+    in_range(args.seconds, "--seconds", 0.5, 120.0)
     if args.study_baseline:
         try:
             times = bench_study(args.study_baseline, args.repeats)
         except ValueError as e:
-            p.error(str(e))
+            raise BadInput(f"--study-baseline: {e}") from None
         except RuntimeError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 1
+            log.error("%s", e)
+            return EXIT_UNFINISHED
         (old, t_old), (_, t_new) = times.items()
         print(f"{'(g) oracle study, 300 trials, empty cache':44} {'wall s':>8}  target")
         print(f"{'    at ' + old:44} {t_old:8.1f}")

@@ -18,22 +18,23 @@ Sources:
              waits for the end).
 
 Writes OUT/chain.json, prints a Table-2 style table beside the paper's numbers, and plots
-OUT/figure4_histograms.png and OUT/figure4_timeline.png.
+OUT/figure4_histograms.png and OUT/figure4_timeline.png. Memory grows with the draws
+(about 30 kB each), so at most ``MAX_DRAWS``. A bad option, source file or output path:
+exit status 2 and one line, before any work (esec_drake.cli.common).
 """
 from __future__ import annotations
 
-import argparse
 import itertools
 import json
+import math
 import os
-import sys
 import time
 
 import numpy as np
 
-from esec_drake.cli.main import prog as command_prog
+from esec_drake.cli.common import BadInput, CommandParser, Outputs, in_range, run_main, wrote
 from esec_drake.game.timing import completion_time, percent_time_saved, schedule
-from esec_drake.output_files import OutputError, check_output_path, save_figure, write_json
+from esec_drake.output_files import save_figure, write_json
 from esec_drake.resources import reference_file
 
 ACTIONS = ("take_down", "put_on_top", "shake", "push", "hide")
@@ -42,10 +43,7 @@ ORDERS = np.array(list(itertools.permutations(range(len(ACTIONS)))))  # (120, 5)
 EXAMPLE = ("hide", "shake", "take_down", "push", "put_on_top")      # Figure 4, top
 MODES = ("none", "sec", "esec")
 OUTPUTS = ("chain.json", "figure4_histograms.png", "figure4_timeline.png")  # in --out
-
-
-class SourceError(Exception):
-    """A bad --source, --draws or --out: reported as one line, exit status 2."""
+MAX_DRAWS = 100_000   # 12 million cases, about 3 GB
 
 
 def paper_tables() -> dict:
@@ -85,33 +83,57 @@ def study_realisations(folder: str) -> dict:
     path = os.path.join(folder, "results.json")
     try:
         with open(path) as f:
-            trials = json.load(f)["trials"]
+            data = json.load(f)
     except FileNotFoundError:
-        raise SourceError(f"{path}: no such file (run esec study --out {folder})")
-    except (json.JSONDecodeError, KeyError, TypeError) as e:
-        raise SourceError(f"{path}: not a study results file ({e})")
+        raise BadInput(f"{path}: no such file (run esec study --out {folder})") from None
+    except IsADirectoryError:
+        raise BadInput(f"{path}: is a directory, not a study's results file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise BadInput(f"{path}: not a study results file (not JSON: {e})") from None
+    trials = data.get("trials") if isinstance(data, dict) else None
+    if not isinstance(trials, list):
+        raise BadInput(f"{path}: trials: expected a list of trials (a results.json of "
+                          f"esec study), got {type(trials).__name__}")
     table = {}
     for k, trial in enumerate(trials):
-        try:
-            action, variant, mode = trial["action"], int(trial["variant"]), trial["mode"]
-            tot = float(trial["tot"])
-            hit = trial["correct"] and trial["t_pred"] is not None
-            moment = float(trial["t_pred"]) if hit else tot
-        except (KeyError, TypeError, ValueError) as e:
-            raise SourceError(f"{path}: trials[{k}]: {e}")
+        where = f"{path}: trials[{k}]"
+        if not isinstance(trial, dict):
+            raise BadInput(f"{where}: expected an object, got {type(trial).__name__}")
+        for key in ("action", "variant", "mode", "tot", "correct", "t_pred"):
+            if key not in trial:
+                raise BadInput(f"{where}.{key}: missing")
+        action, variant, mode = trial["action"], trial["variant"], trial["mode"]
+        tot, t_pred = trial["tot"], trial["t_pred"]
+        if not _number(tot) or not tot > 0:
+            raise BadInput(f"{where}.tot: expected the trial's duration, a finite "
+                              f"number > 0 s, got {tot!r}")
+        if t_pred is not None and (not _number(t_pred) or t_pred < 0):
+            raise BadInput(f"{where}.t_pred: expected null or a finite number >= 0 s, "
+                              f"got {t_pred!r}")
+        if not isinstance(trial["correct"], bool):
+            raise BadInput(f"{where}.correct: expected true or false, got "
+                              f"{trial['correct']!r}")
+        if isinstance(variant, bool) or not isinstance(variant, int):
+            raise BadInput(f"{where}.variant: expected an integer, got {variant!r}")
+        hit = trial["correct"] and t_pred is not None
+        moment = float(t_pred) if hit else float(tot)
         if action in ACTIONS and mode in ("esec", "sec"):
-            row = table.setdefault(action, {}).setdefault(variant, {"duration": tot})
-            row[mode] = min(moment, tot)
+            row = table.setdefault(action, {}).setdefault(variant, {"duration": float(tot)})
+            row[mode] = min(moment, float(tot))
     missing = [a for a in ACTIONS if a not in table]
     if missing:
-        raise SourceError(f"{path}: no trials of {', '.join(missing)}")
+        raise BadInput(f"{path}: no trials of {', '.join(missing)}")
     out = {}
     for action, variants in table.items():
         rows = [v for v in variants.values() if "esec" in v and "sec" in v]
         if not rows:
-            raise SourceError(f"{path}: {action} has no variant with both an esec and a sec trial")
+            raise BadInput(f"{path}: {action} has no variant with both an esec and a sec trial")
         out[action] = {key: np.array([r[key] for r in rows]) for key in ("duration", "esec", "sec")}
     return out
+
+
+def _number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
 def draw_study(folder: str, draws: int, rng) -> dict:
@@ -228,21 +250,20 @@ def plot_timeline(durations, esec_moments, actions, path: str) -> float:
 
 
 def run(source: str, draws: int, seed: int, out: str) -> dict:
-    if draws < 1:
-        raise SourceError(f"--draws must be >= 1, got {draws}")
+    in_range(draws, "--draws", 1, MAX_DRAWS, integer=True)
+    in_range(seed, "--seed", 0, None, integer=True)
+    if source != "table1" and not (source.startswith("study:") and len(source) > len("study:")):
+        raise BadInput(f"--source: unknown source {source!r}; valid: table1, study:DIR")
+    outputs = Outputs([os.path.join(source[len("study:"):], "results.json")]
+                      if source.startswith("study:") else [])
     for name in OUTPUTS:   # a bad --out fails before the work
-        try:
-            check_output_path(os.path.join(out, name))
-        except OutputError as e:
-            raise SourceError(str(e)) from None
+        outputs.add(os.path.join(out, name), "--out")
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     if source == "table1":
         draw = draw_table1(draws, rng)
-    elif source.startswith("study:") and len(source) > len("study:"):
-        draw = draw_study(source[len("study:"):], draws, rng)
     else:
-        raise SourceError(f"unknown source {source!r}; valid: table1, study:DIR")
+        draw = draw_study(source[len("study:"):], draws, rng)
     times = evaluate(draw)
     seconds = time.perf_counter() - start
 
@@ -264,23 +285,32 @@ def run(source: str, draws: int, seed: int, out: str) -> dict:
     return result
 
 
+def parser() -> CommandParser:
+    p = CommandParser("chain", __doc__)
+    p.add_argument("--source", default="table1", help="where the actions' durations and "
+                   "prediction moments come from: table1 (the paper's Table 1, default) or "
+                   "study:DIR (a block-world study's DIR/results.json)")
+    p.add_argument("--draws", type=int, default=10000, help=f"draws of the five actions, "
+                   f"each played in all 120 orders: 1..{MAX_DRAWS} (about 30 kB of memory "
+                   "each; default 10000)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the draws, >= 0 (default 0)")
+    p.add_argument("--out", default="out/chain", metavar="DIR",
+                   help="the folder of chain.json and the two figures (default out/chain)")
+    return p
+
+
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog=command_prog("chain"), description=__doc__.split("\n\n")[0])
-    p.add_argument("--source", default="table1", help="table1 (default) or study:DIR")
-    p.add_argument("--draws", type=int, default=10000)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default="out/chain")
-    args = p.parse_args(argv)
-    try:
-        result = run(args.source, args.draws, args.seed, args.out)
-    except SourceError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    return run_main(parser(), chain, argv)
+
+
+def chain(args) -> None:
+    result = run(args.source, args.draws, args.seed, args.out)
     print(f"{result['cases']:,} cases ({result['draws']} draws x 120 orders) from {args.source} "
           f"in {result['seconds']:.2f} s")
     print(table2_text(result, paper_tables()))
-    print(f"wrote {os.path.join(args.out, 'chain.json')}, figure4_histograms.png, figure4_timeline.png")
-    return 0
+    wrote(os.path.join(args.out, "chain.json"), "the completion times and P as JSON")
+    wrote(os.path.join(args.out, "figure4_histograms.png"), "Figure 4, the histograms")
+    wrote(os.path.join(args.out, "figure4_timeline.png"), "Figure 4, the example timeline")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """The main job: two robots chain five actions on each other's predictions (Table 2).
 
-    esec demo [--out DIR] [--sequence sequence1]
-              [--modes none,sec,esec] [--no-hide]
+    esec demo [--out DIR] [--sequence sequence1] [--variant N]
+              [--modes none,sec,esec] [--perception camera|oracle] [--no-hide]
 
 First, briefly, the block-world Hide watched by the camera: its ESEC in the layout of the
 paper's Figure 1, compared with the figure, and when the committed libraries predict it
@@ -10,19 +10,31 @@ paper's Figure 1, compared with the figure, and when the committed libraries pre
 -- and prints a Table-2 style table: our robots' completion times and P beside the
 paper's robot and human columns. Each mode writes DIR/game/sequence<N>_<mode>.json and
 DIR/game/sequence<N>_<mode>/ (game.html, diagram.svg, timeline.png). Default DIR: out/.
+Every option, the sequence file and every output path are checked before the first
+simulation (exit status 2 and one line); a game that ends unfinished makes the exit
+status 1 (esec_drake.cli.common).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 
-from esec_drake.cli.main import prog as command_prog
-from esec_drake.diagrams.block_world import simulate_scene
+from esec_drake.cli.common import (
+    EXIT_UNFINISHED,
+    BadInput,
+    CommandParser,
+    Outputs,
+    add_perception,
+    quiet,
+    run_main,
+    sequence_arg,
+    wrote,
+)
 from esec_drake.event_chain.esec_table import format_esec
-from esec_drake.output_files import OutputError, check_output_path, write_json
-from esec_drake.resources import reference_file, sequence_file
+from esec_drake.game.sequencer_core import MODES
+from esec_drake.output_files import write_json
+from esec_drake.resources import reference_file
 
 REFERENCE = reference_file("figure1_hide_esec.json")
 
@@ -76,22 +88,36 @@ def table2(results: dict, sequence: int, paper: dict) -> str:
     return "\n".join(lines)
 
 
-def play_game(args) -> int:
+def game_paths(out: str, sequence: int, mode: str) -> dict:
+    """What one mode's game writes: its JSON, and in a folder of its own the recording,
+    the Diagram and the timeline."""
+    stem = os.path.join(out, "game", f"sequence{sequence}_{mode}")
+    return {"json_path": stem + ".json", "record": os.path.join(stem, "game.html"),
+            "svg": os.path.join(stem, "diagram.svg"),
+            "timeline": os.path.join(stem, "timeline.png")}
+
+
+def hide_paths(out: str) -> dict:
+    return {"json": os.path.join(out, "hide_esec.json"),
+            "record": os.path.join(out, "hide.html"),
+            "svg": os.path.join(out, "hide_diagram.svg")}
+
+
+def play_game(args, sequence) -> int:
     from esec_drake.cli.run import run as run_game
-    from esec_drake.diagrams.robot_game import load_sequence
-    args.sequence = sequence_file(args.sequence)
-    sequence = load_sequence(args.sequence)
-    folder = os.path.join(args.out, "game")
     results, failed = {}, False
-    for mode in args.modes.split(","):
+    for mode in args.modes:
         def progress(t, report, mode=mode):
+            if quiet():
+                return
             done = sum(1 for e in report.state.end if e is not None)
-            print(f"\rsequence {sequence.sequence}, {mode}: t = {t:5.1f} s, actions done {done}/5",
-                  end="", file=sys.stderr, flush=True)
-        stem = os.path.join(folder, f"sequence{sequence.sequence}_{mode}")
-        result = run_game(args.sequence, mode, record=stem, json_path=stem + ".json",
-                          progress=progress)
-        print(file=sys.stderr)
+            print(f"\rsequence {sequence.sequence}, {mode}: t = {t:5.1f} s, actions done "
+                  f"{done}/{len(report.state.end)}", end="", file=sys.stderr, flush=True)
+        paths = game_paths(args.out, sequence.sequence, mode)
+        result = run_game(args.sequence, mode, progress=progress, perception=args.perception,
+                          **paths)
+        if not quiet():
+            print(file=sys.stderr)
         results[mode] = result
         acts = ", ".join(f"{a['name']}" + (f" (predicted {a['predicted']} at {a['predicted_at']:.1f} s)"
                                             if a["predicted"] else "") for a in result["actions"])
@@ -100,11 +126,13 @@ def play_game(args) -> int:
             print(f"       recognition error: {e}")
         if result["failure"] or not result["finished"]:
             failed = True
-            print(f"       FAILED: {result['failure']}")
+            print(f"       UNFINISHED: {result['failure']['reason']}")
         completion = result["completion_time"]
         print(f"       completion {'-' if completion is None else f'{completion:.1f}'} s, "
-              f"real-time factor {result['rtf']:.2f}; "
-              f"wrote {stem}.json and {stem}/ (game.html, diagram.svg, timeline.png)")
+              f"real-time factor {result['rtf']:.2f}")
+        wrote(paths["json_path"], f"the {mode} game as JSON")
+        wrote(os.path.dirname(paths["record"]) + os.sep,
+              "game.html (Meshcat recording), diagram.svg, timeline.png")
     with open(reference_file("paper_tables.json")) as f:
         paper = json.load(f)
     print()
@@ -114,40 +142,70 @@ def play_game(args) -> int:
             errors = "; ".join(f"{e['action']} taken for {e['predicted']} at {e['t']:.1f} s"
                                for e in result["recognition_errors"]) or "none"
             print(f"recognition errors ({mode}): {errors}")
-    print(f"recordings: {folder}/sequence{sequence.sequence}_<mode>/game.html (open in a "
-          f"browser), timeline.png, diagram.svg")
-    return 1 if failed else 0
+    return EXIT_UNFINISHED if failed else 0
+
+
+def parser() -> CommandParser:
+    p = CommandParser("demo", __doc__)
+    p.add_argument("--out", default="out", metavar="DIR",
+                   help="the folder of every output (default out/)")
+    p.add_argument("--variant", type=int, default=0,
+                   help="the block-world Hide's variant, >= 0 (default 0: Figure 1's)")
+    p.add_argument("--sequence", default="sequence1",
+                   help="a sequence file, or a shipped one's name (default sequence1)")
+    p.add_argument("--modes", default="none,sec,esec",
+                   help=f"the game modes to play, comma-separated, each one of "
+                   f"{', '.join(MODES)} (default all three)")
+    add_perception(p)
+    p.add_argument("--no-hide", action="store_true", help="skip the block-world Hide")
+    return p
+
+
+def check(args):
+    """Everything before the first simulation: the modes, the variant, the sequence file
+    and its cell file, every output path. Returns the sequence."""
+    modes = [m.strip() for m in args.modes.split(",")]
+    for m in modes:
+        if m not in MODES:
+            raise BadInput(f"--modes: unknown mode {m!r}; valid: {', '.join(MODES)}")
+    if len(set(modes)) != len(modes):
+        raise BadInput(f"--modes: a mode is named twice in {args.modes!r}")
+    args.modes = modes
+    if args.variant < 0:
+        raise BadInput(f"--variant must be >= 0, got {args.variant}")
+    args.sequence, sequence = sequence_arg(args.sequence)
+    outputs = Outputs([args.sequence])
+    paths = [] if args.no_hide else list(hide_paths(args.out).values())
+    for mode in modes:
+        paths += list(game_paths(args.out, sequence.sequence, mode).values())
+    for path in paths:
+        outputs.add(path, "--out")
+    return sequence
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog=command_prog("demo"), description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", default="out")
-    p.add_argument("--variant", type=int, default=0, help="block-world Hide variant")
-    p.add_argument("--sequence", default="sequence1",
-                   help="a sequence file, or a shipped one's name (default sequence1)")
-    p.add_argument("--modes", default="none,sec,esec")
-    p.add_argument("--no-hide", action="store_true", help="skip the block-world Hide")
-    args = p.parse_args(argv)
-    try:   # a bad --out fails before the simulations, not after the first
-        for name in ("hide_esec.json", "game/sequence1_none.json"):
-            check_output_path(os.path.join(args.out, name))
-    except OutputError as e:
-        print(f"demo: {e}", file=sys.stderr)
-        return 2
+    return run_main(parser(), demo, argv)
+
+
+def demo(args) -> int:
+    sequence = check(args)
     status = 0 if args.no_hide else hide_demo(args)
-    return play_game(args) or status
+    return play_game(args, sequence) or status
 
 
 def hide_demo(args) -> int:
-    record = os.path.join(args.out, "hide.html")
-    svg = os.path.join(args.out, "hide_diagram.svg")
+    from esec_drake.diagrams.block_world import simulate_scene
+    paths = hide_paths(args.out)
 
     def progress(t, end):
-        print(f"\rsimulating hide (camera, variant {args.variant}): {t:5.1f} / {end:.1f} s",
-              end="", file=sys.stderr, flush=True)
+        if not quiet():
+            print(f"\rsimulating hide ({args.perception}, variant {args.variant}): {t:5.1f} / "
+                  f"{end:.1f} s", end="", file=sys.stderr, flush=True)
 
-    run = simulate_scene("hide", args.variant, "camera", record=record, svg=svg, progress=progress)
-    print(file=sys.stderr)
+    run = simulate_scene("hide", args.variant, args.perception, record=paths["record"],
+                         svg=paths["svg"], progress=progress)
+    if not quiet():
+        print(file=sys.stderr)
     print(format_esec(run.esec))
     print()
     print(compare_with_figure1(run.esec))
@@ -156,12 +214,13 @@ def hide_demo(args) -> int:
     for mode in ("esec", "sec"):   # Figure 1: the ESEC knows the Hide at C4
         chain = run.esec if mode == "esec" else run.esec.sec()
         print(format_prediction(prediction_entry(load_library(DEFAULT_LIBRARY, mode), chain), chain))
-    path = os.path.join(args.out, "hide_esec.json")
-    write_json(path, run.esec.to_json())
+    write_json(paths["json"], run.esec.to_json())
     print(f"\nsimulated {run.sim_time:.1f} s in {run.wall_time:.1f} s "
           f"(real-time factor {run.sim_time / run.wall_time:.1f})")
-    print(f"wrote {path}, {record} (open in a browser), "
-          f"{svg if os.path.exists(svg) else os.path.splitext(svg)[0] + '.dot'}")
+    wrote(paths["json"], "the Hide's ESEC as esec/1 JSON")
+    wrote(paths["record"], "Meshcat recording of the Hide (open it in a browser)")
+    svg = paths["svg"]
+    wrote(svg if os.path.exists(svg) else os.path.splitext(svg)[0] + ".dot", "the Diagram")
     return 0
 
 

@@ -38,30 +38,38 @@ The shipped example ``examples/hide.tracks.json`` (the hide scene, variant 0, or
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 
-from esec_drake.cli.main import prog as command_prog
+from esec_drake.block_world.actions import ACTIONS
+from esec_drake.cli.common import (
+    BadInput,
+    CommandParser,
+    Outputs,
+    add_perception,
+    check_input_file,
+    log,
+    quiet,
+    run_main,
+    wrote,
+)
 from esec_drake.event_chain.esec_table import format_esec
-from esec_drake.output_files import OutputError, check_output_path, write_json, write_text
-from esec_drake.perception.tracks_file import TracksError, load_tracks, tracks_to_json
+from esec_drake.output_files import write_json, write_text
+from esec_drake.perception.tracks_file import TracksError, default_clouds_path, load_tracks, tracks_to_json
 from esec_drake.resources import scene_file
 
-EXIT_BAD_INPUT = 2
+SCENES = tuple(sorted(ACTIONS))  # every block-world action is a scene (no Drake import)
 
 
-class InputError(Exception):
-    """Bad input from the command line: reported as one line, exit status 2."""
-
-
-def parse_args(argv):
-    p = argparse.ArgumentParser(prog=command_prog("encode"), description=__doc__.split("\n\n")[0])
-    p.add_argument("tracks", nargs="?", help="an esec-tracks/1 JSON file")
-    p.add_argument("--scene", help="simulate a block-world scene instead (e.g. hide)")
-    p.add_argument("--variant", type=int, default=0, help="scene variant (default 0)")
-    p.add_argument("--perception", default="camera", help="camera (default) or oracle")
+def parser() -> CommandParser:
+    p = CommandParser("encode", __doc__)
+    p.add_argument("tracks", nargs="?", help="an esec-tracks/1 JSON file (its point clouds, "
+                   "if any, beside it as <stem>.clouds.npz)")
+    p.add_argument("--scene", choices=SCENES, help="simulate a block-world scene instead")
+    p.add_argument("--variant", type=int, default=0, help="scene variant, >= 0 (default 0: "
+                   "the nominal scene)")
+    add_perception(p)
     p.add_argument("--sec", action="store_true", help="the SEC: T/N rows, T/N-change columns")
     p.add_argument("--json", metavar="OUT.json", help="write the chain as esec/1 JSON")
     p.add_argument("--record", metavar="OUT.html", help="scene: save a Meshcat recording")
@@ -74,8 +82,12 @@ def parse_args(argv):
     p.add_argument("--export-tracks", metavar="OUT.json",
                    help="scene: write what the perception saw as an esec-tracks/1 file")
     p.add_argument("--export-decimals", type=int, metavar="N",
-                   help="round the exported boxes to N decimals of a metre (4: 0.1 mm)")
-    return p.parse_args(argv)
+                   help="round the exported boxes to N decimals of a metre, 0..9 (4: 0.1 mm)")
+    return p
+
+
+def parse_args(argv):
+    return parser().parse_args(argv)
 
 
 def tracks_path(name: str) -> str:
@@ -101,27 +113,27 @@ def tracks_text(tracks, decimals: int | None = None) -> str:
 
 
 def check_outputs(args) -> None:
-    """Every output path, before any work: a bad one is bad input and writes nothing."""
+    """Every output path, before any work: a bad one, or one naming an input, is bad
+    input and writes nothing."""
+    inputs = []
+    if args.tracks is not None:
+        inputs = [args.tracks, default_clouds_path(args.tracks)]
+    outputs = Outputs(inputs)
     for option in ("json", "record", "svg", "export_tracks"):
-        path = getattr(args, option)
-        if path is not None:
-            try:
-                check_output_path(path)
-            except OutputError as e:
-                raise InputError(str(e)) from None
+        outputs.add(getattr(args, option), "--" + option.replace("_", "-"))
 
 
 def load_prediction_library(args):
     """The library --predict uses (mode from --sec), or None without --predict."""
     if args.library is not None and not args.predict:
-        raise InputError("--library needs --predict")
+        raise BadInput("--library needs --predict")
     if not args.predict:
         return None
     from esec_drake.prediction.library import DEFAULT_LIBRARY, LibraryError, load_library
     try:
         return load_library(args.library or DEFAULT_LIBRARY, "sec" if args.sec else "esec")
     except LibraryError as e:
-        raise InputError(str(e))
+        raise BadInput(str(e)) from None
 
 
 def prediction_entry(library, esec) -> dict:
@@ -148,38 +160,46 @@ def format_prediction(entry: dict, esec) -> str:
 
 def run(args) -> dict:
     if (args.tracks is None) == (args.scene is None):
-        raise InputError("give either a TRACKS.json file or --scene NAME")
-    if args.export_tracks is not None and args.scene is None:
-        raise InputError("--export-tracks needs --scene (a tracks file is already tracks)")
+        raise BadInput("give either a TRACKS.json file or --scene NAME")
+    if args.tracks is not None:
+        args.tracks = tracks_path(args.tracks)
+        for option in ("record", "svg", "export_tracks"):
+            if getattr(args, option) is not None:
+                raise BadInput(f"--{option.replace('_', '-')} needs --scene (it records a "
+                               "simulation)")
     if args.export_decimals is not None and args.export_tracks is None:
-        raise InputError("--export-decimals needs --export-tracks")
+        raise BadInput("--export-decimals needs --export-tracks")
     if args.export_decimals is not None and not 0 <= args.export_decimals <= 9:
-        raise InputError(f"--export-decimals must be 0..9, got {args.export_decimals}")
+        raise BadInput(f"--export-decimals must be 0..9, got {args.export_decimals}")
+    if args.variant < 0:
+        raise BadInput(f"--variant must be >= 0, got {args.variant}")
     check_outputs(args)
     library = load_prediction_library(args)  # before any work: a bad library writes nothing
     if args.tracks is not None:
         from esec_drake.diagrams.esec_pipeline import encode_tracks
+        check_input_file(args.tracks, "a tracks file")
         try:
-            esec = encode_tracks(load_tracks(tracks_path(args.tracks)))
-        except FileNotFoundError:
-            raise InputError(f"{args.tracks}: no such file")
+            esec = encode_tracks(load_tracks(args.tracks))
         except TracksError as e:
-            raise InputError(str(e))
+            raise BadInput(str(e)) from None
+        except OSError as e:
+            raise BadInput(f"{e.filename or args.tracks}: {e.strerror or e}") from None
     else:
-        from esec_drake.diagrams.block_world import PERCEPTIONS, SCENES, simulate_scene
-        if args.scene not in SCENES:
-            raise InputError(f"unknown scene {args.scene!r}; valid scenes: {', '.join(sorted(SCENES))}")
-        if args.perception not in PERCEPTIONS:
-            raise InputError(f"unknown perception {args.perception!r}; valid: {', '.join(PERCEPTIONS)}")
-        if args.variant < 0:
-            raise InputError(f"--variant must be >= 0, got {args.variant}")
+        from esec_drake.diagrams.block_world import simulate_scene
+        if not quiet():
+            log.info("simulating %s, variant %d, %s perception", args.scene, args.variant,
+                     args.perception)
         scene = simulate_scene(args.scene, args.variant, args.perception, record=args.record,
                                svg=args.svg, keep_tracks=args.export_tracks is not None)
         esec = scene.esec
+        if args.record:
+            wrote(args.record, "Meshcat recording of the scene (open it in a browser)")
+        if args.svg:
+            wrote(args.svg, "the Diagram")
         if args.export_tracks is not None:
             write_text(args.export_tracks, tracks_text(scene.tracks, args.export_decimals))
-            print(f"wrote {args.export_tracks} ({scene.tracks.frame_count} frames, "
-                  f"{args.perception} boxes)")
+            wrote(args.export_tracks, f"esec-tracks/1, {scene.tracks.frame_count} frames, "
+                  f"{args.perception} boxes")
     if args.sec:
         esec = esec.sec()
     print(format_esec(esec, sec=args.sec))
@@ -194,17 +214,17 @@ def run(args) -> dict:
             print(format_prediction(data["prediction"], esec))
     if args.json:
         write_json(args.json, data)
-        print(f"wrote {args.json}")
+        wrote(args.json, "the chain as esec/1 JSON" + (", with the prediction" if library
+                                                       else ""))
     return data
 
 
 def main(argv=None) -> int:
-    try:
-        run(parse_args(argv))
-    except InputError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    return 0
+    return run_main(parser(), run_command, argv)
+
+
+def run_command(args) -> None:
+    run(args)
 
 
 if __name__ == "__main__":

@@ -13,34 +13,45 @@ JSON is ``{"action", "robot", "config", "success", "reason", "object", "object_e
 block-world library (libraries/block_world_esec.json) gives the chain the camera built,
 null when none stands out. A failed action (missed grasp, an object that moved without
 being held, IK failure, a joint limit) still writes the JSON and the recording, with
-``"success": false`` and the reason; the exit status is then 1. An unknown action,
-robot or config: exit status 2 and one line listing the valid names.
+``"success": false`` and the reason (also on stderr); the exit status is then 1. An
+unknown action, robot or config, a bad scenario file or output path: exit status 2 and
+one line naming it, before anything is built (esec_drake.cli.common).
 """
-import argparse
 import dataclasses
 import sys
 
-from esec_drake.cli.main import prog as command_prog
+from esec_drake.cli.common import (
+    EXIT_UNFINISHED,
+    BadInput,
+    CommandParser,
+    Outputs,
+    add_perception,
+    log,
+    quiet,
+    run_main,
+    wrote,
+)
 from esec_drake.diagrams.robot_cell import SCENARIO, load_scenario, simulate_action
 from esec_drake.event_chain.esec_table import format_esec
-from esec_drake.output_files import OutputError, check_output_path, write_json
+from esec_drake.output_files import write_json
 from esec_drake.robot.action_plans import ACTIONS
+from esec_drake.scenario_files import ScenarioError
 
-EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
-
-def parse_args(argv):
-    p = argparse.ArgumentParser(prog=command_prog("robot-action"),
-                                description=__doc__.split("\n\n")[0])
-    p.add_argument("--action", required=True, help=f"one of {', '.join(ACTIONS)}")
-    p.add_argument("--robot", required=True, help="left or right")
-    p.add_argument("--config", default="1", help="initial configuration: 1 or 2")
-    p.add_argument("--perception", default=None, help="camera (default) or oracle")
-    p.add_argument("--scenario", default=SCENARIO, help="robot-cell scenario YAML")
-    p.add_argument("--record", metavar="OUT.html", help="Meshcat recording")
-    p.add_argument("--svg", metavar="OUT.svg", help="the Diagram, drawn")
+def parser() -> CommandParser:
+    p = CommandParser("robot-action", __doc__)
+    p.add_argument("--action", required=True, choices=ACTIONS, help="the action to do")
+    p.add_argument("--robot", required=True, help="the robot that does it: a robot of the "
+                   "scenario (the shipped cell: left or right)")
+    p.add_argument("--config", default="1", help="the initial configuration: one of the "
+                   "scenario's (the shipped cell: 1 or 2; default 1)")
+    add_perception(p)
+    p.add_argument("--scenario", default=SCENARIO,
+                   help="robot-cell scenario YAML (default the shipped cell)")
     p.add_argument("--json", metavar="OUT.json", help="the result as JSON")
-    return p.parse_args(argv)
+    p.add_argument("--record", metavar="OUT.html", help="the Meshcat recording")
+    p.add_argument("--svg", metavar="OUT.svg", help="the Diagram, drawn")
+    return p
 
 
 def run_json(run) -> dict:
@@ -63,23 +74,26 @@ def run_json(run) -> dict:
 
 
 def main(argv=None) -> int:
-    args = parse_args(sys.argv[1:] if argv is None else argv)
+    return run_main(parser(), act, argv)
+
+
+def act(args) -> int:
     try:
-        scenario = load_scenario(args.scenario)
-        if args.perception is not None:
-            if args.perception not in ("camera", "oracle"):
-                raise ValueError(f"unknown perception {args.perception!r}; valid: camera, oracle")
-            scenario = dataclasses.replace(scenario, perception=args.perception)
+        scenario = dataclasses.replace(load_scenario(args.scenario), perception=args.perception)
+    except ScenarioError as e:
+        raise BadInput(str(e)) from None
+    try:
         scenario.robot(args.robot)
         scenario.targets(args.config, args.action)
-        for path in (args.json, args.record, args.svg):   # before the run, not after
-            if path:
-                check_output_path(path)
-    except (ValueError, OSError, RuntimeError, OutputError) as error:
-        print(f"robot_action: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except ValueError as e:
+        raise BadInput(f"{args.scenario}: {e}") from None
+    outputs = Outputs([args.scenario])
+    for option in ("json", "record", "svg"):   # before the run, not after
+        outputs.add(getattr(args, option), f"--{option}")
 
     def progress(t, status):
+        if quiet():
+            return
         bar = int(20 * min(1.0, (t - status.start) / max(status.end - status.start, 1e-9))) \
             if status.end > status.start else 0
         print(f"\r  t={t:5.1f} s  [{'#' * bar}{'.' * (20 - bar)}]  {status.state:8}",
@@ -87,11 +101,12 @@ def main(argv=None) -> int:
 
     run = simulate_action(scenario, args.config, args.robot, args.action, record=args.record,
                           svg=args.svg, progress=progress)
-    print(file=sys.stderr)
+    if not quiet():
+        print(file=sys.stderr)
     result = run_json(run)
     print(format_esec(run.esec))
-    print(f"{args.action} by the {args.robot} robot, config {args.config}: "
-          f"{'success' if run.success else 'FAILED: ' + run.reason}")
+    print(f"{args.action} by the {args.robot} robot, config {args.config}, {args.perception} "
+          f"perception: {'success' if run.success else 'FAILED: ' + run.reason}")
     if run.object_error_m is not None:
         print(f"  {run.object} ended {run.object_error_m * 1000:.1f} mm from its goal")
     print(f"  predicted: {result['predicted'] or 'unknown'}"
@@ -100,10 +115,15 @@ def main(argv=None) -> int:
     print(f"  {run.sim_time:.1f} s simulated in {run.wall_time:.1f} s (real-time factor {run.rtf:.2f})")
     if args.json:
         write_json(args.json, result)
-        print(f"  wrote {args.json}")
+        wrote(args.json, "the run as JSON")
     if args.record:
-        print(f"  recording: {args.record}")
-    return 0 if run.success else EXIT_FAILED
+        wrote(args.record, "Meshcat recording of the run (open it in a browser)")
+    if args.svg:
+        wrote(args.svg, "the Diagram")
+    if not run.success:
+        log.error("%s by the %s robot: unfinished: %s", args.action, args.robot, run.reason)
+        return EXIT_UNFINISHED
+    return 0
 
 
 if __name__ == "__main__":

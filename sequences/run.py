@@ -1,7 +1,8 @@
 """Two robots play the paper's game: a five-action sequence, each predicting the other.
 
-    esec run SCENARIO.yaml [--mode none|sec|esec] [--record DIR]
-             [--json OUT.json] [--predict-among library|remaining]
+    esec run SCENARIO.yaml [--mode none|sec|esec] [--perception camera|oracle]
+             [--json OUT.json] [--record OUT.html] [--svg OUT.svg] [--timeline OUT.png]
+             [--predict-among library|remaining]
 
 SCENARIO is a sequence file (sequences/sequence1.yaml ... sequence3.yaml: Table 2's
 three sequences on the configurations of Figure 8). The whole game runs in one Diagram
@@ -17,33 +18,48 @@ Writes ``{"sequence", "mode", "completion_time", "no_prediction_time", "P", "act
 "failure", "rtf"}``: ``completion_time`` runs from the first action's start to the last
 action's end, ``no_prediction_time`` is the sum of the actions' own durations (the
 sequence played one action after the other: what ``--mode none`` takes), ``P = (1 -
-completion / no_prediction) * 100``. With ``--record DIR``: DIR/game.html (Meshcat),
-DIR/diagram.svg and DIR/timeline.png (the paper's Figure 4, top). A fault (a failed
-action) ends the run with a report (which action, why, when); the files are still
-written and the exit status is 1. Bad input: exit status 2 and one line.
+completion / no_prediction) * 100``. ``--record`` saves the Meshcat recording,
+``--svg`` the Diagram, ``--timeline`` the game as the paper's Figure 4 (top). A run that
+ends unfinished (a failed action, or the scenario's timeout) says why in ``failure``
+(which action or "timeout", why, when) and on stderr; the files are still written and
+the exit status is 1. Bad input (the scenario, its cell file, an option, an output
+path): exit status 2 and one line naming the file and the field, before anything is
+built (esec_drake.cli.common).
 """
-import argparse
-import os
 import sys
 
-from esec_drake.cli.main import prog as command_prog
+from esec_drake.cli.common import (
+    EXIT_UNFINISHED,
+    CommandParser,
+    Outputs,
+    add_perception,
+    log,
+    quiet,
+    run_main,
+    sequence_arg,
+    wrote,
+)
 from esec_drake.diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
-from esec_drake.output_files import OutputError, check_output_path, save_figure, write_json
-from esec_drake.resources import sequence_file
-
-EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
+from esec_drake.output_files import save_figure, write_json
 
 
-def parse_args(argv):
-    p = argparse.ArgumentParser(prog=command_prog("run"), description=__doc__.split("\n\n")[0])
+def parser() -> CommandParser:
+    p = CommandParser("run", __doc__)
     p.add_argument("scenario", help="a sequence file, or a shipped one's name "
                    "(sequence1, sequence2, sequence3)")
-    p.add_argument("--mode", default=None, help="none, sec or esec (default: the file's)")
-    p.add_argument("--record", metavar="DIR", help="Meshcat recording, Diagram SVG, timeline PNG")
+    p.add_argument("--mode", choices=MODES, default=None,
+                   help="when the observer starts its next action: at the end (none), on "
+                   "the SEC's or the ESEC's prediction (default: the file's)")
+    add_perception(p)
     p.add_argument("--json", metavar="OUT.json", help="the result as JSON")
+    p.add_argument("--record", metavar="OUT.html", help="the Meshcat recording of the game")
+    p.add_argument("--svg", metavar="OUT.svg", help="the Diagram, drawn")
+    p.add_argument("--timeline", metavar="OUT.png",
+                   help="the game's timeline (the paper's Figure 4, top)")
     p.add_argument("--predict-among", default=None, choices=PREDICT_AMONG,
-                   help="the classes the observer predicts among (default: the file's)")
-    return p.parse_args(argv)
+                   help="the classes the observer predicts among: every class of the "
+                   "library, or the actions not yet done (default: the file's)")
+    return p
 
 
 def overrides(mode=None, predict_among=None) -> dict:
@@ -65,6 +81,11 @@ def game_json(run) -> dict:
     if run.fault is not None and failure is None:
         failure = {"what": run.fault.what, "object": run.fault.object, "t": round(run.fault.t, 3),
                    "reason": run.fault.message()}
+    if failure is None and not report["finished"]:
+        done = sum(1 for a in actions if a["end"] is not None)
+        failure = {"what": "timeout", "t": round(run.sim_time, 3),
+                   "reason": f"the game had not finished at its timeout of "
+                   f"{run.sequence.timeout:g} s ({done} of {len(actions)} actions done)"}
     return {"sequence": run.sequence.sequence, "mode": run.sequence.mode,
             "predict_among": run.sequence.predict_among,
             "actions_in_order": list(run.sequence.actions),
@@ -118,53 +139,45 @@ def plot_timeline(result: dict, path: str) -> None:
     plt.close(fig)
 
 
-RECORDED = ("game.html", "diagram.svg", "timeline.png")   # what --record DIR holds
-
-
-def output_paths(record: str | None, json_path: str | None) -> list[str]:
-    """Every file a run writes."""
-    paths = [os.path.join(record, name) for name in RECORDED] if record else []
-    return paths + ([json_path] if json_path else [])
-
-
-def run(path: str, mode: str | None = None, record: str | None = None,
-        json_path: str | None = None, progress=None, predict_among: str | None = None) -> dict:
+def run(path: str, mode: str | None = None, json_path: str | None = None, progress=None,
+        predict_among: str | None = None, record: str | None = None,
+        svg: str | None = None, timeline: str | None = None,
+        perception: str | None = None) -> dict:
     sequence = load_sequence(path, **overrides(mode, predict_among))
-    html = os.path.join(record, "game.html") if record else None
-    svg = os.path.join(record, "diagram.svg") if record else None
-    result = game_json(simulate_game(sequence, record=html, svg=svg, progress=progress))
-    if record:
-        plot_timeline(result, os.path.join(record, "timeline.png"))
+    result = game_json(simulate_game(sequence, record=record, svg=svg, progress=progress,
+                                     perception=perception))
+    if timeline:
+        plot_timeline(result, timeline)
     if json_path:
         write_json(json_path, result)
     return result
 
 
 def main(argv=None) -> int:
-    args = parse_args(sys.argv[1:] if argv is None else argv)
-    args.scenario = sequence_file(args.scenario)
-    try:
-        if args.mode is not None and args.mode not in MODES:
-            raise ValueError(f"unknown mode {args.mode!r}; valid: {', '.join(MODES)}")
-        load_sequence(args.scenario, **overrides(args.mode, args.predict_among))
-        for path in output_paths(args.record, args.json):   # before the game, not after
-            check_output_path(path)
-    except (ValueError, OSError, RuntimeError, OutputError) as error:
-        print(f"run: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    return run_main(parser(), play, argv)
+
+
+def play(args) -> int:
+    args.scenario, _ = sequence_arg(args.scenario, **overrides(args.mode, args.predict_among))
+    outputs = Outputs([args.scenario])
+    for option in ("json", "record", "svg", "timeline"):   # before the game, not after
+        outputs.add(getattr(args, option), f"--{option}")
 
     def progress(t, report):
+        if quiet():
+            return
         done = sum(1 for e in report.state.end if e is not None)
         print(f"\r  t={t:5.1f} s  actions done {done}/{len(report.state.end)}", end="",
               file=sys.stderr, flush=True)
 
-    result = run(args.scenario, args.mode, args.record, args.json, progress,
-                 args.predict_among)
-    print(file=sys.stderr)
+    result = run(args.scenario, args.mode, args.json, progress, args.predict_among,
+                 args.record, args.svg, args.timeline, args.perception)
+    if not quiet():
+        print(file=sys.stderr)
     among = ("every class of the library" if result["predict_among"] == "library"
              else "the actions not yet done")
     print(f"sequence {result['sequence']} ({', '.join(result['actions_in_order'])}), mode "
-          f"{result['mode']}, predicting among {among}")
+          f"{result['mode']}, {args.perception} perception, predicting among {among}")
     for a in result["actions"]:
         pred = f"predicted {a['predicted']} at {a['predicted_at']:.1f} s" if a["predicted"] else "not predicted"
         span = (f"{a['start']:6.1f} - {a['end']:6.1f} s" if a["end"] is not None
@@ -175,12 +188,16 @@ def main(argv=None) -> int:
               f"{result['no_prediction_time']:.1f} s, P {result['P']:.1f}")
     for e in result["recognition_errors"]:
         print(f"  recognition error: {e}")
-    if result["failure"]:
-        print(f"  FAILED: {result['failure']}")
     print(f"  real-time factor {result['rtf']:.2f}")
-    if args.record:
-        print(f"  recordings in {args.record}/ (game.html, diagram.svg, timeline.png)")
-    return 0 if result["finished"] and not result["failure"] else EXIT_FAILED
+    for option, what in (("json", "the game as JSON"), ("record", "Meshcat recording of the "
+                         "game (open it in a browser)"), ("svg", "the Diagram"),
+                         ("timeline", "the game's timeline")):
+        if getattr(args, option):
+            wrote(getattr(args, option), what)
+    if result["failure"]:
+        log.error("%s: unfinished: %s", args.scenario, result["failure"]["reason"])
+        return EXIT_UNFINISHED
+    return 0
 
 
 if __name__ == "__main__":

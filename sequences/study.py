@@ -53,17 +53,28 @@ regime (pauses 0.2-1.0 s, phase speeds 0.8-1.2x) into ``DIR/library_train/``, th
 evaluates them on evaluation variants in that regime (in range) and in the "shifted"
 one (pauses 0.05-0.2 s or 1.0-2.0 s, speeds 0.6-0.8x or 1.2-1.5x), and writes
 ``DIR/shifted.json`` with both and a table of accuracy, wrong and unknown shares, P and
-the oracle gap. Bad options end with exit status 2 and one line on stderr.
+the oracle gap. ``--perception`` is the evaluation's (default camera, as in every
+command; ``oracle`` for the paper's exact geometry, the VR study's); the libraries are
+always built with the oracle. Bad options, libraries or output folder: exit status 2
+and one line on stderr, before anything is simulated; a simulation that fails: exit
+status 1 (esec_drake.cli.common).
 """
 from __future__ import annotations
 
-import argparse
 import math
 import os
-import sys
 import time
 
-from esec_drake.cli.main import prog as command_prog
+from esec_drake.cli.common import (
+    EXIT_UNFINISHED,
+    BadInput,
+    CommandParser,
+    Outputs,
+    add_perception,
+    log,
+    run_main,
+    wrote,
+)
 from esec_drake.output_files import write_json
 from esec_drake.prediction.library import (
     DEFAULT_LIBRARY,
@@ -77,9 +88,8 @@ from esec_drake.study.chain_cache import ChainSource, StudyFailed, key_differenc
 from esec_drake.study.metrics import evaluate, summarise
 from esec_drake.study.plots import write_plots
 from esec_drake.study.reports import format_shifted, format_sweep, format_table, table1_text
-from esec_drake.study.variants import TRAIN_OFFSET, available_actions, eval_variants, train_variants
+from esec_drake.study.variants import available_actions, eval_variants, train_variants
 
-PERCEPTIONS = ("camera", "oracle")  # diagrams.esec_pipeline's, without importing Drake
 # The libraries' prediction rule (docs/design.md section "Prediction"): every training
 # chain is a template; a class is as similar as its NEIGHBOURS most similar templates
 # (the block world's demonstrators grip from the side or from above, carry high or
@@ -91,30 +101,30 @@ NEIGHBOURS = 2
 ERROR_COST = 8.0
 ALIGNMENT = "warped"
 RATIO = 1.5
+# Variants per action at most: every chain and its trials are held in memory (and 1000
+# of ten actions are hours of simulation); below the variant numbering's TRAIN_OFFSET.
+MAX_VARIANTS = 1000
 SWEEP = ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (4.0, 0.0), (2.0, 0.05))  # (sigma mm, dropout)
-EXIT_BAD_INPUT = 2
-EXIT_FAILED = 1
-
-
-class StudyInputError(Exception):
-    """Bad options or input files: one line on stderr, exit status 2."""
-
-
-def parse_args(argv):
-    p = argparse.ArgumentParser(prog=command_prog("study"),
-                                description=__doc__.split("\n\n")[0])
+def parser() -> CommandParser:
+    p = CommandParser("study", __doc__)
     p.add_argument("--variants", type=int, default=30,
-                   help="evaluation variants per action (ids seed*100000 + 0..N-1; default 30)")
+                   help=f"evaluation variants per action, 1..{MAX_VARIANTS} (ids seed*100000 "
+                   "+ 0..N-1; default 30)")
     p.add_argument("--train", type=int, default=100,
-                   help="training variants per action for --build-library, every one a "
-                        "template (ids 50000 + seed*100000 + 0..N-1; default 100)")
+                   help=f"training variants per action for --build-library, 1..{MAX_VARIANTS}, "
+                        "every one a template (ids 50000 + seed*100000 + 0..N-1; default 100)")
     p.add_argument("--seed", type=int, default=0, help="variant and template seed (default 0)")
-    p.add_argument("--perception", default="oracle", help="oracle (default) or camera")
-    p.add_argument("--noise-mm", type=float, default=0.0, help="camera depth noise sigma, mm")
-    p.add_argument("--dropout", type=float, default=0.0, help="camera pixel dropout fraction")
-    p.add_argument("--actions", help="comma-separated actions (default: all of ACTIONS)")
-    p.add_argument("--jobs", type=int, default=2, help="simulation processes (default 2)")
-    p.add_argument("--out", default=os.path.join("out", "study"), help="output folder")
+    add_perception(p)
+    p.add_argument("--noise-mm", type=float, default=0.0,
+                   help="camera depth noise sigma, mm, >= 0 (default 0)")
+    p.add_argument("--dropout", type=float, default=0.0,
+                   help="camera pixel dropout fraction, in [0, 1) (default 0)")
+    p.add_argument("--actions", help="comma-separated actions, each one of "
+                   f"{', '.join(available_actions())} (default: all)")
+    p.add_argument("--jobs", type=int, default=2, help="simulation processes, >= 1 (default 2)")
+    p.add_argument("--out", default=os.path.join("out", "study"), metavar="DIR",
+                   help="the folder of results.json, the plots and the chain cache "
+                   "(default out/study)")
     p.add_argument("--library", default=DEFAULT_LIBRARY,
                    help="library PATH: <stem>_esec.json and <stem>_sec.json "
                         "(default libraries/block_world.json)")
@@ -136,7 +146,11 @@ def parse_args(argv):
     p.add_argument("--shifted", action="store_true",
                    help="timing-shifted evaluation: libraries from 'train' timing variants, "
                         "evaluated in range and on 'shifted' timings -> shifted.json")
-    return p.parse_args(argv)
+    return p
+
+
+def parse_args(argv):
+    return parser().parse_args(argv)
 
 
 def check_args(args) -> list[str]:
@@ -147,32 +161,36 @@ def check_args(args) -> list[str]:
     else:
         actions = [a.strip() for a in args.actions.split(",") if a.strip()]
         if not actions:
-            raise StudyInputError("--actions: give at least one action")
+            raise BadInput("--actions: give at least one action")
         bad = [a for a in actions if a not in known]
         if bad:
-            raise StudyInputError(f"--actions: unknown action {bad[0]!r}; valid: {', '.join(known)}")
+            raise BadInput(f"--actions: unknown action {bad[0]!r}; valid: {', '.join(known)}")
         actions = list(dict.fromkeys(actions))
-    if not 1 <= args.variants <= TRAIN_OFFSET:
-        raise StudyInputError(f"--variants must be in 1..{TRAIN_OFFSET}, got {args.variants}")
-    if not 1 <= args.train <= TRAIN_OFFSET:
-        raise StudyInputError(f"--train must be in 1..{TRAIN_OFFSET}, got {args.train}")
+    if not 1 <= args.variants <= MAX_VARIANTS:
+        raise BadInput(f"--variants must be in 1..{MAX_VARIANTS}, got {args.variants}")
+    if not 1 <= args.train <= MAX_VARIANTS:
+        raise BadInput(f"--train must be in 1..{MAX_VARIANTS}, got {args.train}")
     if args.seed < 0:
-        raise StudyInputError(f"--seed must be >= 0, got {args.seed}")
-    if args.perception not in PERCEPTIONS:
-        raise StudyInputError(f"--perception: expected camera or oracle, got {args.perception!r}")
+        raise BadInput(f"--seed must be >= 0, got {args.seed}")
     if not (math.isfinite(args.noise_mm) and args.noise_mm >= 0):
-        raise StudyInputError(f"--noise-mm must be >= 0, got {args.noise_mm}")
+        raise BadInput(f"--noise-mm must be >= 0, got {args.noise_mm}")
     if not (0.0 <= args.dropout < 1.0):
-        raise StudyInputError(f"--dropout must be in [0, 1), got {args.dropout}")
+        raise BadInput(f"--dropout must be in [0, 1), got {args.dropout}")
     if args.perception == "oracle" and (args.noise_mm or args.dropout) and not args.sweep:
-        raise StudyInputError("--noise-mm/--dropout act on the camera: add --perception camera")
+        raise BadInput("--noise-mm/--dropout act on the camera: add --perception camera")
     if not (math.isfinite(args.ratio) and args.ratio >= 1):
-        raise StudyInputError(f"--ratio must be >= 1, got {args.ratio}")
+        raise BadInput(f"--ratio must be >= 1, got {args.ratio}")
     if args.jobs < 1:
-        raise StudyInputError(f"--jobs must be >= 1, got {args.jobs}")
+        raise BadInput(f"--jobs must be >= 1, got {args.jobs}")
     if args.shifted and (args.sweep or args.build_library):
-        raise StudyInputError("--shifted builds its own libraries and runs one perception: "
-                              "not with --sweep or --build-library")
+        raise BadInput("--shifted builds its own libraries and runs one perception: "
+                       "not with --sweep or --build-library")
+    outputs = Outputs()
+    for name in ("results.json", "sweep.json", "shifted.json", "figure3a_P.png"):
+        outputs.add(os.path.join(args.out, name), "--out")
+    if args.build_library:
+        for path in library_paths(args.library).values():
+            outputs.add(path, "--library")
     return actions
 
 
@@ -212,9 +230,9 @@ def warn_other_inputs(libraries: dict, files: dict, current: dict) -> None:
     if not bad:
         return
     shown = differ[bad[0]][:3] + (["..."] if len(differ[bad[0]]) > 3 else [])
-    print(f"warning: {' and '.join(files[m] for m in bad)} "
-          f"{'were' if len(bad) > 1 else 'was'} built from chains of other inputs "
-          f"({'; '.join(shown)}); rebuild with --build-library", file=sys.stderr)
+    log.warning("warning: %s %s built from chains of other inputs (%s); rebuild with "
+                "--build-library", " and ".join(files[m] for m in bad),
+                "were" if len(bad) > 1 else "was", "; ".join(shown))
 
 
 def get_libraries(source: ChainSource, args, actions: list[str]) -> dict:
@@ -224,7 +242,7 @@ def get_libraries(source: ChainSource, args, actions: list[str]) -> dict:
     for mode, lib in libraries.items():
         missing = [a for a in actions if a not in lib.classes]
         if missing:
-            raise StudyInputError(
+            raise BadInput(
                 f"{library_paths(args.library)[mode]}: no class {missing[0]!r} (classes: "
                 f"{', '.join(lib.classes)}); rebuild it with --build-library")
     warn_other_inputs(libraries, library_paths(args.library), source.library_key())
@@ -277,8 +295,8 @@ def run(args) -> dict:
     print()
     print(table1_text(summary))
     for p in write_plots(trials, summary, args.out):
-        print(f"wrote {p}")
-    print(f"wrote {path} ({summary['wall_time_s']:.1f} s)")
+        wrote(p, "a figure")
+    wrote(path, f"the trials and the summary ({summary['wall_time_s']:.1f} s)")
     return results
 
 
@@ -298,7 +316,7 @@ def run_sweep(source, args, actions, libraries, started) -> dict:
     write_json(path, data)
     print()
     print(format_sweep(levels))
-    print(f"wrote {path} ({data['wall_time_s']:.1f} s)")
+    wrote(path, f"the noise sweep ({data['wall_time_s']:.1f} s)")
     return data
 
 
@@ -333,21 +351,24 @@ def run_shifted(args, actions) -> dict:
         print(format_table(summary))
         print()
     print(format_shifted(summaries))
-    print(f"wrote {path} ({data['wall_time_s']:.1f} s)")
+    wrote(path, f"the timing-shifted evaluation ({data['wall_time_s']:.1f} s)")
     return data
 
 
 def main(argv=None) -> int:
+    return run_main(parser(), study, argv)
+
+
+def study(args) -> int:
     try:
-        run(parse_args(argv))
-    except (StudyInputError, LibraryError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        run(args)
+    except LibraryError as e:
+        raise BadInput(str(e)) from None
     except StudyFailed as e:
-        print(f"error: {e}", file=sys.stderr)
-        return EXIT_FAILED
+        log.error("%s", e)
+        return EXIT_UNFINISHED
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

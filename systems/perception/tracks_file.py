@@ -316,6 +316,12 @@ def _unique_keys(pairs: list) -> dict:
     return result
 
 
+# Limits that protect the machine (memory grows with frames x objects, and the relations
+# with objects squared): far above any one manipulation, below what exhausts memory.
+MAX_FRAMES = 1_000_000
+MAX_OBJECTS = 100
+
+
 def _read_json(path: str):
     if os.path.isdir(path):
         raise TracksError(path, "file", "is a directory, not a tracks file")
@@ -369,6 +375,9 @@ def _parse_header(path: str, data) -> tuple[float, View, tuple, tuple]:
     if not isinstance(objects, list) or not objects:
         raise TracksError(path, "objects", f"expected a non-empty list of "
                           f"{{\"id\": ..., \"kind\": ...}}, got {_show(objects)}")
+    if len(objects) > MAX_OBJECTS:
+        raise TracksError(path, "objects", f"{len(objects)} objects: at most {MAX_OBJECTS} "
+                          "(every pair's relations are computed in every frame)")
     names, kinds = [], []
     for i, entry in enumerate(objects):
         if not isinstance(entry, dict):
@@ -388,6 +397,9 @@ def _parse_frames(path: str, frames, names: tuple):
     if not isinstance(frames, list) or not frames:
         raise TracksError(path, "frames", f"expected a non-empty list of frames, got "
                           f"{_show(frames)}")
+    if len(frames) > MAX_FRAMES:
+        raise TracksError(path, "frames", f"{len(frames)} frames: at most {MAX_FRAMES} "
+                          "(about 9 hours at 30 fps); split the recording")
     index = {name: i for i, name in enumerate(names)}
     times = np.empty(len(frames))
     destroyed = np.zeros((len(frames), len(names)), dtype=bool)

@@ -1,6 +1,7 @@
 """A one-line progress bar on stderr for long batches of simulations."""
 from __future__ import annotations
 
+import logging
 import math
 import sys
 import time
@@ -19,6 +20,8 @@ class Progress:
         self.show()
 
     def show(self, end: str = "") -> None:
+        if not logging.getLogger("esec").isEnabledFor(logging.INFO):
+            return   # the command's -q
         now = time.perf_counter()
         if not end and self.done and now - self.shown < self.period:
             return

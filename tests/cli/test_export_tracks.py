@@ -34,7 +34,8 @@ def test_hide_export_encodes_to_the_scenes_chain(tmp_path, capsys):
     assert not tracks.visible[:, tracks.names.index("block")].all()
     # the scene camera looks along +y (sequences/scenes/block_world.yaml)
     assert tracks.view.right == pytest.approx((1, 0, 0)) and tracks.view.up == (0, 0, 1)
-    assert "wrote" in capsys.readouterr().out
+    log = capsys.readouterr().err     # what was written is said on the log (stderr)
+    assert f"wrote {tmp_path / 'hide.tracks.json'}: esec-tracks/1" in log, log
 
 
 def test_a_splitting_action_exports_its_destroyed_marks(tmp_path):

@@ -36,7 +36,8 @@ def test_bad_input_is_one_line_and_exit_2(capsys, tmp_path):
     assert run_command.main([str(tmp_path / "missing.yaml")]) == 2
     assert run_command.main([SEQUENCE1, "--mode", "fast"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and "none, sec, esec" in err[1]
+    assert len(err) == 2 and "no such sequence file" in err[0]
+    assert "--mode: invalid choice: 'fast'" in err[1], err
 
 
 def test_an_unknown_class_set_is_bad_input(capsys, tmp_path):
@@ -64,6 +65,6 @@ def test_an_output_path_that_cannot_be_written_is_bad_input(capsys, tmp_path):
     """Refused before the game is simulated (seconds), not after it (minutes)."""
     (tmp_path / "file").write_text("x")
     assert run_command.main([SEQUENCE1, "--json", str(tmp_path)]) == 2
-    assert run_command.main([SEQUENCE1, "--record", str(tmp_path / "file")]) == 2
+    assert run_command.main([SEQUENCE1, "--record", str(tmp_path / "file" / "game.html")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "is a directory" in err[0] and "not a directory" in err[1]

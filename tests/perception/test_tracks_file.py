@@ -225,6 +225,20 @@ def test_bad_clouds(tmp_path, arrays, frame, field, says):
     assert_error(caught.value, npz, field, frame, says)
 
 
+def test_more_frames_or_objects_than_the_limits(tmp_path, monkeypatch):
+    import esec_drake.perception.tracks_file as tracks_file
+    path = write(tmp_path, good_data())
+    monkeypatch.setattr(tracks_file, "MAX_FRAMES", 1)
+    with pytest.raises(TracksError) as caught:
+        load_tracks(path)
+    assert_error(caught.value, path, "frames", None, "at most 1")
+    monkeypatch.setattr(tracks_file, "MAX_FRAMES", 10**6)
+    monkeypatch.setattr(tracks_file, "MAX_OBJECTS", 2)
+    with pytest.raises(TracksError) as caught:
+        load_tracks(path)
+    assert_error(caught.value, path, "objects", None, "at most 2")
+
+
 def test_a_directory_as_the_tracks_or_the_clouds_file(tmp_path):
     with pytest.raises(TracksError) as caught:
         load_tracks(tmp_path)

@@ -195,7 +195,7 @@ def test_the_issue_command_line_one_folder(tmp_path):
     """--library and --out may be the same folder (the library lands inside it)."""
     tmp = str(tmp_path)
     assert main(["--actions", "hide", "--variants", "2", "--train", "2", "--build-library",
-                 "--library", tmp, "--out", tmp, "--jobs", "1"]) == 0
+                 "--library", tmp, "--out", tmp, "--jobs", "1", "--perception", "oracle"]) == 0
     assert (tmp_path / "block_world_esec.json").is_file()
     assert (tmp_path / "block_world_sec.json").is_file()
     assert len(json.loads((tmp_path / "results.json").read_text())["trials"]) == 4
@@ -206,7 +206,7 @@ def test_two_classes_predict_and_oracle(tmp_path, monkeypatch, capsys):
     lib, out = tmp_path / "bw.json", tmp_path / "out"
     assert main(["--actions", "hide,touch", "--variants", "2", "--train", "4",
                  "--build-library", "--library", str(lib), "--out", str(out),
-                 "--jobs", "1"]) == 0
+                 "--jobs", "1", "--perception", "oracle"]) == 0
     data = json.loads((out / "results.json").read_text())
     trials = data["trials"]
     assert len(trials) == 8
@@ -371,7 +371,7 @@ def test_full_oracle_study_targets(tmp_path):
     measured level, 93 %, and the share of trials predicted later than the oracle limit
     at the measured 36 % or a little more. Speed is measured by ``esec bench
     --study-baseline``, not here: tests do not assert wall-clock time."""
-    assert main(["--out", str(tmp_path), "--jobs", "2"]) == 0
+    assert main(["--out", str(tmp_path), "--jobs", "2", "--perception", "oracle"]) == 0
     s = json.loads((tmp_path / "results.json").read_text())["summary"]
     esec = s["overall"]["esec"]
     assert esec["accuracy"] >= 0.93
