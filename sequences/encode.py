@@ -56,7 +56,14 @@ from esec_drake.cli.common import (
 )
 from esec_drake.event_chain.esec_table import format_esec
 from esec_drake.output_files import write_json, write_text
-from esec_drake.perception.tracks_file import TracksError, default_clouds_path, load_tracks, tracks_to_json
+from esec_drake.perception.tracks_file import (
+    MAX_FRAMES,
+    MAX_OBJECTS,
+    TracksError,
+    default_clouds_path,
+    load_tracks,
+    tracks_to_json,
+)
 from esec_drake.resources import scene_file
 
 SCENES = tuple(sorted(ACTIONS))  # every block-world action is a scene (no Drake import)
@@ -65,7 +72,8 @@ SCENES = tuple(sorted(ACTIONS))  # every block-world action is a scene (no Drake
 def parser() -> CommandParser:
     p = CommandParser("encode", __doc__)
     p.add_argument("tracks", nargs="?", help="an esec-tracks/1 JSON file (its point clouds, "
-                   "if any, beside it as <stem>.clouds.npz)")
+                   "if any, beside it as <stem>.clouds.npz); at most "
+                   f"{MAX_FRAMES:,} frames and {MAX_OBJECTS} objects")
     p.add_argument("--scene", choices=SCENES, help="simulate a block-world scene instead")
     p.add_argument("--variant", type=int, default=0, help="scene variant, >= 0 (default 0: "
                    "the nominal scene)")

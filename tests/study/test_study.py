@@ -13,7 +13,9 @@ import pytest
 from esec_drake.block_world import actions as bwa
 from esec_drake.cli import study
 from esec_drake.cli.encode import main as encode_main
+from esec_drake.cli.encode import parser as encode_parser
 from esec_drake.cli.study import main
+from esec_drake.cli.study import parser as study_parser
 from esec_drake.event_chain.port_types import Esec, EsecColumn
 from esec_drake.event_chain.relation_params import RelationParams
 from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths, save_library
@@ -54,7 +56,7 @@ def check_trial(t):
 def test_reduced_study_build_cache_plots(tmp_path, capsys):
     lib, out = tmp_path / "lib" / "bw.json", tmp_path / "out"
     args = ["--actions", "hide", "--variants", "2", "--train", "2", "--library", str(lib),
-            "--out", str(out), "--jobs", "1"]
+            "--out", str(out), "--jobs", "1", "--perception", "oracle"]
     assert main(args + ["--build-library"]) == 0
     first = capsys.readouterr()
     assert "2 to simulate" in first.err and "hide" in first.out and "acc ESEC" in first.out
@@ -98,7 +100,7 @@ def test_reduced_study_build_cache_plots(tmp_path, capsys):
 def tiny(tmp_path, *extra):
     """A tiny oracle study's options: the hide, one variant, one training variant."""
     return ["--actions", "hide", "--variants", "1", "--train", "1", "--jobs", "1",
-            "--library", str(tmp_path / "lib" / "bw.json"), "--out", str(tmp_path / "out"),
+            "--perception", "oracle", "--library", str(tmp_path / "lib" / "bw.json"), "--out", str(tmp_path / "out"),
             *extra]
 
 
@@ -295,13 +297,14 @@ def test_paths_and_bad_options(tmp_path, capsys):
     assert variants.train_variants(1, 2) == [150000, 150001]
     for argv, word in [(["--actions", "fly"], "fly"),
                        (["--variants", "0"], "--variants"),
-                       (["--noise-mm", "2"], "--perception camera"),
+                       (["--noise-mm", "2", "--perception", "oracle"], "--perception camera"),
                        (["--perception", "lidar"], "lidar"),
                        (["--library", str(tmp_path / "none.json"), "--actions", "hide"],
                         "no such library")]:
         assert main(argv + ["--out", str(tmp_path / "o")]) == 2
         err = capsys.readouterr().err.strip()
-        assert err.startswith("error:") and "\n" not in err and word in err
+        assert err.startswith(f"{study_parser().prog}: error: ") and "\n" not in err
+        assert word in err
 
 
 # ----------------------------------------------------------------------------- encode
@@ -345,7 +348,8 @@ def test_encode_predict_bad_library_exit_2_no_output(tmp_path, capsys):
         assert encode_main([str(tracks), "--predict", "--library", str(tmp_path / lib),
                             "--json", str(out)]) == 2
         err = capsys.readouterr().err.strip()
-        assert err.startswith("error:") and "\n" not in err and lib.split(".")[0] in err
+        assert err.startswith(f"{encode_parser().prog}: error: ") and "\n" not in err
+        assert lib.split(".")[0] in err
         assert not out.exists()
 
 
