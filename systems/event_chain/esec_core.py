@@ -23,11 +23,17 @@ column, stamped with that earliest onset; a later change makes the next column. 
 waits for the whole table to be quiet, so a grasp and the lift 0.1 s after it are two
 columns, and a motion during which some DSR cell keeps changing hides no event.
 
+A T/N or SSR change makes a column; a DSR change does so only as
+``RelationParams.dsr_columns`` says (by default when one of two objects starts or stops
+moving across the other, FMT: a knife that starts to saw on the bread); otherwise it is
+recorded in the next column.
+
 The DSR looks back one ``dsr_window``: a motion that stops is seen to have stopped a
 window late. A DSR cell that goes from a moving value (MT, FMT, GC, MA) to a still one
 (HT, S) is therefore dated ``dsr_window`` before it was seen, but never before that
 cell's previous change: the stop belongs with the event that ended the motion (a touch,
-a release), not a column of its own. A motion that starts is seen as soon as it has
+a release), not a column of its own; one that falls within a window after its pair's
+touch while the touch's column is still open is dated at the touch. A motion that starts is seen as soon as it has
 covered the stable distance, which is when the touching changes it causes are seen too,
 so those changes are dated as seen. A column is made once no change can be dated into
 it any more: ``merge_window + flicker_time + dsr_window`` after its first onset.
@@ -56,6 +62,10 @@ _DSR = range(2 * _N, 3 * _N)  # the DSR cells' indices in the 30-cell state
 # A DSR cell that leaves a moving value for a still one saw the motion stop a window ago.
 _MOVING = frozenset(("MT", "FMT", "GC", "MA"))
 _STILL = frozenset(("HT", "S"))
+# The DSR values of two objects that touch
+_TOUCHING = frozenset(("MT", "HT", "FMT"))
+# The pairs of two objects (roles 1, 2, 3: neither the hand nor the ground)
+_OBJECT_PAIRS = frozenset(k for k, p in enumerate(PAIRS) if "H" not in p and "G" not in p)
 
 
 @dataclass(frozen=True)
@@ -211,7 +221,14 @@ def _confirmed_onset(tracks: CellTracks, i: int, old, new, onset: tuple, last_ch
     floor = [tracks.closed + _EPS, onset[0] - params.dsr_window]
     floor += [x[0] for x in (last_change[i], last_change[touching], since[touching])
               if x is not None]
-    return _frame_at_or_after(tracks.frames, max(floor))
+    at = max(floor)
+    # A stop within one window of the pair's touch, while the touch's column is open, is
+    # that touch's: the DSR cannot tell them apart (a hand that arrives on a block still
+    # moving, a block set down).
+    touch = [x[0] for x in (last_change[touching], since[touching]) if x is not None]
+    if touch and max(touch) > tracks.closed and at - max(touch) < params.dsr_window:
+        at = max(touch)
+    return _frame_at_or_after(tracks.frames, at)
 
 
 def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
@@ -257,19 +274,40 @@ def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
                    pending=pending)
 
 
+def _makes_column(i: int, old, new, params: RelationParams) -> bool:
+    """Whether a change of cell ``i`` from ``old`` to ``new`` makes a column
+    (``RelationParams.dsr_columns``)."""
+    if i < 2 * _N or params.dsr_columns == "all":
+        return True
+    if params.dsr_columns == "objects":   # one object starts or stops moving across another
+        return ("FMT" in (old, new) and old in _TOUCHING and new in _TOUCHING
+                and (i - 2 * _N) in _OBJECT_PAIRS)
+    return False
+
+
+def _column_making(pending: tuple, cells, params: RelationParams) -> list[bool]:
+    """``_makes_column`` of each pending change, after the cells of the last group."""
+    prior = list(cells) if cells is not None else [None] * _CELLS
+    out = []
+    for _, _, i, value in pending:
+        out.append(_makes_column(i, prior[i], value, params))
+        prior[i] = value
+    return out
+
+
 def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
                    flush: bool = False) -> CellTracks:
     """Close the groups of changes no later change can be dated into any more (all of
     them: ``flush``). A group is the changes within ``merge_window`` of its first
-    column-making change (a T/N or SSR change; any change with ``dsr_makes_columns``),
+    column-making change (a T/N or SSR change, and the DSR changes ``dsr_columns`` names),
     with the DSR changes dated before it; it makes a column if it changes a
     column-making cell, otherwise its DSR changes wait for the next column."""
     delay = params.merge_window + params.flicker_time + params.dsr_window
-    makes = _CELLS if params.dsr_makes_columns else 2 * _N
     pending, columns, cells = tracks.pending, tracks.columns, tracks.last_cells
     closed = tracks.closed
     while True:
-        first = next((e[0] for e in pending if e[2] < makes), None)
+        makes = _column_making(pending, cells, params)
+        first = next((e[0] for e, m in zip(pending, makes) if m), None)
         if first is None or not (flush or t - first >= delay - _EPS):
             break
         group = [e for e in pending if e[0] <= first + params.merge_window + _EPS]
@@ -279,7 +317,7 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
             cells[i] = value
         cells = tuple(cells)
         closed = max(closed, group[-1][0])
-        made = [e for e in group if e[2] < makes
+        made = [e for e, m in zip(group, makes) if m
                 and (not columns or cells[e[2]] != columns[-1].cells[e[2]])]
         if not made:
             continue  # a change and its undoing, both within the window

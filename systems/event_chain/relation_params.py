@@ -2,6 +2,9 @@
 
 from dataclasses import dataclass
 
+# RelationParams.dsr_columns
+DSR_COLUMNS = ("none", "objects", "all")
+
 
 @dataclass(frozen=True)
 class RelationParams:
@@ -34,12 +37,19 @@ class RelationParams:
             its SSR's touch form in the same frame, a camera's cloud a frame later),
             while two events 0.1 s apart (a grasp, then the lift) are two columns. At
             most 0.1 s.
-        dsr_makes_columns: whether a DSR change alone makes a column. Default False:
-            columns are the touching (T/N) and static (SSR) events, and each records the
-            DSR state dated at it, as every column of the paper's Figure 1 does (none of
-            its columns changes DSR cells alone); a change of a motion's speed or
-            direction in mid-air is then no event. True makes a column at every DSR
-            change too (docs/design.md section "Event chain columns").
+        dsr_columns: which DSR changes make a column on their own, one of
+            ``DSR_COLUMNS``. "objects" (default): a change into or out of FMT between two
+            objects (roles 1, 2, 3), MT or HT to FMT or back: one starts or stops moving
+            across the other that stays still (a knife that starts to saw on the bread,
+            a stick that stirs against the bowl). The pair's touching and static
+            relations do not change then, so without it a cut's sawing is not in its
+            chain. Changes of pairs with the hand or the ground are left out: a hand or
+            an object arrives on something still moving and stops (a column per touch),
+            a hand slides on the table before it grips; that is style. "none": only T/N
+            and SSR changes, as every column of the paper's Figure 1 (none of its
+            columns changes DSR cells alone). "all": every DSR change, also a change of
+            a motion's speed or direction in mid-air (docs/design.md section "Event chain
+            columns" for the measurements).
         min_points: a camera object with fewer visible points counts as not visible.
     """
 
@@ -50,7 +60,7 @@ class RelationParams:
     dsr_window: float = 10 / 30
     flicker_time: float = 0.2
     merge_window: float = 0.07
-    dsr_makes_columns: bool = False
+    dsr_columns: str = "objects"
     min_points: int = 12
 
     def __post_init__(self):
@@ -61,3 +71,6 @@ class RelationParams:
         if not 0 <= self.merge_window <= 0.1:
             raise ValueError("RelationParams.merge_window must be in [0, 0.1] s, got "
                              f"{self.merge_window}")
+        if self.dsr_columns not in DSR_COLUMNS:
+            raise ValueError(f"RelationParams.dsr_columns must be one of {DSR_COLUMNS}, "
+                             f"got {self.dsr_columns!r}")

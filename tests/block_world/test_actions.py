@@ -41,17 +41,7 @@ def test_variants_keep_the_event_structure(action, chains):
         assert 6.0 < esec.tot < 26.0
 
 
-# The nominal chop (variant 0) is left unknown (issue 12, 2026-12-21): at its fifth
-# column chop is 100 % alike and cut 96.7 %, inside the calibrated gap of 3.5, and later
-# the ratio rule wants cut farther than it comes (cut and chop differ only in how the
-# knife meets the bread). It was recognised before the variants' hands and objects
-# differed in size.
-KNOWN_UNKNOWN = {"chop"}
-
-
-@pytest.mark.parametrize("action", [pytest.param(a, marks=pytest.mark.xfail(
-    strict=True, reason="the nominal chop is left unknown (issue 12)")) if a in KNOWN_UNKNOWN else a
-    for a in sorted(ACTIONS)])
+@pytest.mark.parametrize("action", sorted(ACTIONS))
 def test_variants_are_recognised_by_the_committed_library(action, chains, library):
     """The nominal variant is recognised; the others are recognised or left unknown, never
     taken for another action (the study measures how many stay unknown: issue 12)."""

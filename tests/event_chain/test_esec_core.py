@@ -400,7 +400,7 @@ def test_a_persisting_change_makes_a_column_stamped_at_its_onset():
     assert cell(c, "H,G") == ("N", "To", "S")
 
 
-def test_touching_and_static_changes_make_columns_dynamic_ones_alone_do_not():
+def test_touching_and_static_changes_make_columns_dynamic_ones_alone_mostly_do_not():
     for change in ({"touching": ON_TABLE | {("hand", "table")}},
                    {"touching": ON_TABLE, "ssr": {("hand", "table"): "To"}}):
         esec = encode(lambda k: frame(k, **change) if k >= 30 else frame(k, ON_TABLE), 60)
@@ -408,7 +408,7 @@ def test_touching_and_static_changes_make_columns_dynamic_ones_alone_do_not():
     moving = {"touching": ON_TABLE, "dsr": {("hand", "table"): "MA"}}
     frames = [frame(k, **moving) if k >= 30 else frame(k, ON_TABLE) for k in range(60)]
     assert [c.frame for c in encode_frames(frames).columns] == [0]
-    every = RelationParams(dsr_makes_columns=True)
+    every = RelationParams(dsr_columns="all")
     assert [c.frame for c in encode_frames(frames, every).columns] == [0, 30]
 
 
@@ -555,6 +555,60 @@ def test_a_dynamic_stop_is_never_dated_before_its_pairs_touch():
     assert [c.frame for c in esec.columns] == [0, 25, 30]
     assert cell(esec.columns[1], "H,G")[2] == "GC"
     assert cell(esec.columns[2], "H,G") == ("T", "Ab", "HT")
+
+
+def test_a_stop_within_a_window_of_its_touch_is_dated_at_the_touch():
+    """A hand arrives on the table still moving (FMT) and halts 3 frames later, seen 10
+    frames after that and confirmed 6 later, while the touch's column is still open: the
+    DSR cannot tell the halt from the touch, so the touch's column reads HT (the halt,
+    dated a window back, would otherwise stand just outside the merge window). A halt 15
+    frames after the touch comes after that column: the next column's."""
+    def make(stop):
+        def f(k):
+            t = ON_TABLE | ({("hand", "table")} if k >= 30 else set())
+            dsr = {("hand", "table"): "GC" if k < 30 else "FMT" if k < stop + 10 else "HT"}
+            ssr = {("hand", "table"): "ArT"} if k >= 80 else None   # a later column
+            return frame(k, t, dsr=dsr, ssr=ssr)
+        return f
+
+    esec = encode(make(33), 120)
+    assert [c.frame for c in esec.columns] == [0, 30, 80]
+    assert cell(esec.columns[1], "H,G") == ("T", "Ab", "HT")
+    esec = encode(make(45), 120)
+    assert [c.frame for c in esec.columns] == [0, 30, 80]
+    assert cell(esec.columns[1], "H,G") == ("T", "Ab", "FMT")
+    assert cell(esec.columns[2], "H,G") == ("T", "ArT", "HT")
+
+
+def sawing(pair_dsr):
+    """The hand grips the cube (frame 10), lays it on the box (frame 30) and at frame 60
+    the pair ``pair_dsr`` starts moving across its partner (FMT) with no touching or
+    static change; the cube comes to rest again at frame 90 (seen 10 frames later)."""
+    def make(k):
+        t = ON_TABLE | ({("hand", "cube")} if k >= 10 else set())
+        if k >= 30:
+            t |= {("cube", "box")}
+        dsr = {pair: ("FMT" if 60 <= k < 100 else "HT") for pair in pair_dsr if k >= 30}
+        return frame(k, t, dsr=dsr)
+    return make
+
+
+def test_an_object_that_starts_to_move_across_another_makes_a_column():
+    esec = encode(sawing([("cube", "box")]), 150)   # a knife that saws on the bread
+    assert [c.frame for c in esec.columns] == [0, 10, 30, 60, 90]
+    assert [cell(c, "1,2")[2] for c in esec.columns[2:]] == ["HT", "FMT", "HT"]
+    # the paper's Figure 1 rule: only touching and static changes make columns
+    none = RelationParams(dsr_columns="none")
+    frames = [sawing([("cube", "box")])(k) for k in range(150)]
+    assert [c.frame for c in encode_frames(frames, none).columns] == [0, 10, 30]
+
+
+@pytest.mark.parametrize("pair", [("hand", "cube"), ("cube", "table"), ("box", "table")])
+def test_moving_across_the_hand_or_the_ground_makes_no_column(pair):
+    """A hand sliding on what it holds or an object sliding on the table is motion of
+    the hand or of the whole, not an event between two objects."""
+    esec = encode(sawing([pair]), 150)
+    assert [c.frame for c in esec.columns] == [0, 10, 30]
 
 
 def test_a_role_is_back_dated_to_its_touch_onset():

@@ -368,18 +368,17 @@ def test_encode_predict_default_library_when_committed(tmp_path, capsys):
 def test_full_oracle_study_targets(tmp_path):
     """Issue 12's targets with the committed library, 300 trials with the oracle and the
     natural variability of the block world: at most 1 % wrong (met), ESEC median P >= SEC
-    median P for every action but chop and take_down (known misses: the SEC predicts 6 of
-    30 chops, their median P above the ESEC's; take_down 82.9 against 83.2). The accuracy
-    target, 97 %, is not met (issue 12 open: 93.7 % measured on 2026-12-21, 0 wrong, 19
-    unknown, since the variants' hands and objects differ in size); the test holds the
-    measured level, 93 %, and the share of trials predicted later than the oracle limit
-    at the measured 36 % or a little more. Speed is measured by ``esec bench
+    median P for every action but chop and take_down (known misses: chop 58.3 against
+    59.2, take_down 82.9 against 83.2). The accuracy target, 97 %, is not met (issue 12
+    open: 96.7 % measured on 2026-12-21 with chain format 8, 0 wrong, 10 unknown); the
+    test holds the measured level, 96 %, and the share of trials predicted later than the
+    oracle limit at the measured 39 % or a little more. Speed is measured by ``esec bench
     --study-baseline``, not here: tests do not assert wall-clock time."""
     assert main(["--out", str(tmp_path), "--jobs", "2", "--perception", "oracle"]) == 0
     s = json.loads((tmp_path / "results.json").read_text())["summary"]
     esec = s["overall"]["esec"]
-    assert esec["accuracy"] >= 0.93
+    assert esec["accuracy"] >= 0.96
     assert esec["wrong"] <= 0.01 * esec["trials"]
-    assert esec["later_share"] <= 0.40
+    assert esec["later_share"] <= 0.42
     checks = s["checks"]["esec_median_P_ge_sec"]
     assert all(ok for action, ok in checks.items() if action not in ("chop", "take_down")), checks
