@@ -171,6 +171,8 @@ def main(argv=None) -> int:
 def bench(args) -> int:
     in_range(args.repeats, "--repeats", 1, 100, integer=True)
     in_range(args.seconds, "--seconds", 0.5, 120.0)
+    if args.study_baseline is not None and not args.study_baseline.strip():
+        raise BadInput("--study-baseline: give a git revision")
     if args.study_baseline:
         try:
             times = bench_study(args.study_baseline, args.repeats)

@@ -32,7 +32,16 @@ import time
 
 import numpy as np
 
-from esec_drake.cli.common import BadInput, CommandParser, Outputs, in_range, run_main, wrote
+from esec_drake.cli.common import (
+    BadInput,
+    CommandParser,
+    Outputs,
+    check_input_file,
+    in_range,
+    out_folder,
+    run_main,
+    wrote,
+)
 from esec_drake.game.timing import completion_time, percent_time_saved, schedule
 from esec_drake.output_files import save_figure, write_json
 from esec_drake.resources import reference_file
@@ -81,6 +90,8 @@ def draw_table1(draws: int, rng) -> dict:
 def study_realisations(folder: str) -> dict:
     """Per action, arrays over variants of (duration, esec moment, sec moment)."""
     path = os.path.join(folder, "results.json")
+    if os.path.exists(path):
+        check_input_file(path, "a study's results file")
     try:
         with open(path) as f:
             data = json.load(f)
@@ -88,8 +99,9 @@ def study_realisations(folder: str) -> dict:
         raise BadInput(f"{path}: no such file (run esec study --out {folder})") from None
     except IsADirectoryError:
         raise BadInput(f"{path}: is a directory, not a study's results file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise BadInput(f"{path}: not a study results file (not JSON: {e})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:
+        raise BadInput(f"{path}: not a study results file (not JSON: "
+                       f"{'nested too deeply' if isinstance(e, RecursionError) else e})") from None
     trials = data.get("trials") if isinstance(data, dict) else None
     if not isinstance(trials, list):
         raise BadInput(f"{path}: trials: expected a list of trials (a results.json of "
@@ -254,6 +266,7 @@ def run(source: str, draws: int, seed: int, out: str) -> dict:
     in_range(seed, "--seed", 0, None, integer=True)
     if source != "table1" and not (source.startswith("study:") and len(source) > len("study:")):
         raise BadInput(f"--source: unknown source {source!r}; valid: table1, study:DIR")
+    out_folder(out)
     outputs = Outputs([os.path.join(source[len("study:"):], "results.json")]
                       if source.startswith("study:") else [])
     for name in OUTPUTS:   # a bad --out fails before the work

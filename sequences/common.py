@@ -143,6 +143,8 @@ def check_input_file(path: str, what: str) -> str:
         raise BadInput(f"{path}: no such file ({what})")
     if os.path.isdir(path):
         raise BadInput(f"{path}: is a directory, not {what}")
+    if not os.path.isfile(path):   # a FIFO would block, a device never end
+        raise BadInput(f"{path}: is not a regular file ({what})")
     if not os.access(path, os.R_OK):
         raise BadInput(f"{path}: cannot be read ({what})")
     return path
@@ -165,6 +167,22 @@ def in_range(value, option: str, low=None, high=None, integer: bool = False):
     return value
 
 
+def out_folder(path: str, option: str = "--out") -> str:
+    """A folder option that must name one (the commands write several files in it)."""
+    if not isinstance(path, str) or not path.strip():
+        raise BadInput(f"{option}: an output folder must not be empty")
+    return path
+
+
+def sequence_inputs(path: str, scenario) -> list[str]:
+    """The files a game reads: the sequence, its cell file and the cell's library."""
+    from esec_drake.diagrams.robot_cell import load_scenario
+    from esec_drake.prediction.library import library_paths
+    cell = load_scenario(scenario.cell)
+    libraries = list(library_paths(cell.library).values()) if cell.library else []
+    return [path, scenario.cell, *libraries]
+
+
 def sequence_arg(name: str, **overrides):
     """The sequence file a command was given (a path, or a shipped one's name) and its
     checked scenario: ``(path, SequenceScenario)``; BadInput naming file and field."""
@@ -175,6 +193,7 @@ def sequence_arg(name: str, **overrides):
     if not os.path.exists(path):
         raise BadInput(f"{name}: no such sequence file (the shipped ones: sequence1, "
                        "sequence2, sequence3)")
+    check_input_file(path, "a sequence file")
     try:
         return path, load_sequence(path, **overrides)
     except ScenarioError as e:
@@ -188,9 +207,13 @@ def run_main(parser: CommandParser, body, argv=None) -> int:
         args = parser.parse_args(sys.argv[1:] if argv is None else argv)
         configure_logging(args.verbosity)
         status = body(args)
-    except BadInput as e:
-        print(f"{parser.prog}: error: {e}", file=sys.stderr)
+    except BadInput as e:   # one line, whatever the names in it hold
+        message = str(e).replace("\r", "\\r").replace("\n", "\\n")
+        print(f"{parser.prog}: error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:   # the reader of stdout went away (| head): not our error
+        sys.stderr.close()
+        return EXIT_DONE
     except KeyboardInterrupt:
         print(f"{parser.prog}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

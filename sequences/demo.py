@@ -26,9 +26,12 @@ from esec_drake.cli.common import (
     CommandParser,
     Outputs,
     add_perception,
+    log,
+    out_folder,
     quiet,
     run_main,
     sequence_arg,
+    sequence_inputs,
     wrote,
 )
 from esec_drake.event_chain.esec_table import format_esec
@@ -127,6 +130,7 @@ def play_game(args, sequence) -> int:
         if result["failure"] or not result["finished"]:
             failed = True
             print(f"       UNFINISHED: {result['failure']['reason']}")
+            log.error("%s, %s: unfinished: %s", args.sequence, mode, result["failure"]["reason"])
         completion = result["completion_time"]
         print(f"       completion {'-' if completion is None else f'{completion:.1f}'} s, "
               f"real-time factor {result['rtf']:.2f}")
@@ -173,8 +177,9 @@ def check(args):
     args.modes = modes
     if args.variant < 0:
         raise BadInput(f"--variant must be >= 0, got {args.variant}")
+    out_folder(args.out)
     args.sequence, sequence = sequence_arg(args.sequence)
-    outputs = Outputs([args.sequence])
+    outputs = Outputs(sequence_inputs(args.sequence, sequence))
     paths = [] if args.no_hide else list(hide_paths(args.out).values())
     for mode in modes:
         paths += list(game_paths(args.out, sequence.sequence, mode).values())

@@ -126,6 +126,9 @@ def check_outputs(args) -> None:
     inputs = []
     if args.tracks is not None:
         inputs = [args.tracks, default_clouds_path(args.tracks)]
+    if args.predict:
+        from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths
+        inputs += library_paths(args.library or DEFAULT_LIBRARY).values()
     outputs = Outputs(inputs)
     for option in ("json", "record", "svg", "export_tracks"):
         outputs.add(getattr(args, option), "--" + option.replace("_", "-"))
@@ -135,6 +138,8 @@ def load_prediction_library(args):
     """The library --predict uses (mode from --sec), or None without --predict."""
     if args.library is not None and not args.predict:
         raise BadInput("--library needs --predict")
+    if args.library is not None and not args.library.strip():
+        raise BadInput("--library: give a library path (without it: the committed one)")
     if not args.predict:
         return None
     from esec_drake.prediction.library import DEFAULT_LIBRARY, LibraryError, load_library
@@ -210,20 +215,22 @@ def run(args) -> dict:
                   f"{args.perception} boxes")
     if args.sec:
         esec = esec.sec()
-    print(format_esec(esec, sec=args.sec))
     data = esec.to_json()
+    lines = [format_esec(esec, sec=args.sec)]
     if library is not None:
         if not esec.columns:
             data["prediction"] = {"action": None, "column": None, "t": None, "P": None,
                                   "mode": library.mode}
-            print(f"prediction ({library.mode.upper()}): unknown (the chain has no columns)")
+            lines.append(f"prediction ({library.mode.upper()}): unknown (the chain has no "
+                         "columns)")
         else:
             data["prediction"] = prediction_entry(library, esec)
-            print(format_prediction(data["prediction"], esec))
-    if args.json:
+            lines.append(format_prediction(data["prediction"], esec))
+    if args.json:   # before the terminal output: a closed pipe must not lose the file
         write_json(args.json, data)
         wrote(args.json, "the chain as esec/1 JSON" + (", with the prediction" if library
                                                        else ""))
+    print("\n".join(lines))
     return data
 
 

@@ -87,7 +87,9 @@ def act(args) -> int:
         scenario.targets(args.config, args.action)
     except ValueError as e:
         raise BadInput(f"{args.scenario}: {e}") from None
-    outputs = Outputs([args.scenario])
+    from esec_drake.prediction.library import library_paths
+    outputs = Outputs([args.scenario, *(library_paths(scenario.library).values()
+                                        if scenario.library else ())])
     for option in ("json", "record", "svg"):   # before the run, not after
         outputs.add(getattr(args, option), f"--{option}")
 

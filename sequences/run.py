@@ -26,6 +26,8 @@ the exit status is 1. Bad input (the scenario, its cell file, an option, an outp
 path): exit status 2 and one line naming the file and the field, before anything is
 built (esec_drake.cli.common).
 """
+import argparse
+import os
 import sys
 
 from esec_drake.cli.common import (
@@ -37,10 +39,17 @@ from esec_drake.cli.common import (
     quiet,
     run_main,
     sequence_arg,
+    sequence_inputs,
     wrote,
 )
 from esec_drake.diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
 from esec_drake.output_files import save_figure, write_json
+
+
+def _figure_path(path: str) -> str:
+    if os.path.splitext(path)[1].lower() not in (".png", ".svg", ".pdf"):
+        raise argparse.ArgumentTypeError(f"{path!r}: a figure file needs .png, .svg or .pdf")
+    return path
 
 
 def parser() -> CommandParser:
@@ -54,7 +63,7 @@ def parser() -> CommandParser:
     p.add_argument("--json", metavar="OUT.json", help="the result as JSON")
     p.add_argument("--record", metavar="OUT.html", help="the Meshcat recording of the game")
     p.add_argument("--svg", metavar="OUT.svg", help="the Diagram, drawn")
-    p.add_argument("--timeline", metavar="OUT.png",
+    p.add_argument("--timeline", metavar="OUT.png", type=_figure_path,
                    help="the game's timeline (the paper's Figure 4, top)")
     p.add_argument("--predict-among", default=None, choices=PREDICT_AMONG,
                    help="the classes the observer predicts among: every class of the "
@@ -158,8 +167,9 @@ def main(argv=None) -> int:
 
 
 def play(args) -> int:
-    args.scenario, _ = sequence_arg(args.scenario, **overrides(args.mode, args.predict_among))
-    outputs = Outputs([args.scenario])
+    args.scenario, scenario = sequence_arg(args.scenario, **overrides(args.mode,
+                                                                       args.predict_among))
+    outputs = Outputs(sequence_inputs(args.scenario, scenario))
     for option in ("json", "record", "svg", "timeline"):   # before the game, not after
         outputs.add(getattr(args, option), f"--{option}")
 

@@ -72,6 +72,7 @@ from esec_drake.cli.common import (
     Outputs,
     add_perception,
     log,
+    out_folder,
     run_main,
     wrote,
 )
@@ -104,6 +105,7 @@ RATIO = 1.5
 # Variants per action at most: every chain and its trials are held in memory (and 1000
 # of ten actions are hours of simulation); below the variant numbering's TRAIN_OFFSET.
 MAX_VARIANTS = 1000
+MAX_JOBS = 64   # simulation processes
 SWEEP = ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (4.0, 0.0), (2.0, 0.05))  # (sigma mm, dropout)
 def parser() -> CommandParser:
     p = CommandParser("study", __doc__)
@@ -121,7 +123,7 @@ def parser() -> CommandParser:
                    help="camera pixel dropout fraction, in [0, 1) (default 0)")
     p.add_argument("--actions", help="comma-separated actions, each one of "
                    f"{', '.join(available_actions())} (default: all)")
-    p.add_argument("--jobs", type=int, default=2, help="simulation processes, >= 1 (default 2)")
+    p.add_argument("--jobs", type=int, default=2, help="simulation processes, 1..64 (default 2)")
     p.add_argument("--out", default=os.path.join("out", "study"), metavar="DIR",
                    help="the folder of results.json, the plots and the chain cache "
                    "(default out/study)")
@@ -185,8 +187,15 @@ def check_args(args) -> list[str]:
     if args.shifted and (args.sweep or args.build_library):
         raise BadInput("--shifted builds its own libraries and runs one perception: "
                        "not with --sweep or --build-library")
+    out_folder(args.out)
+    if args.jobs > MAX_JOBS:
+        raise BadInput(f"--jobs must be in 1..{MAX_JOBS}, got {args.jobs}")
+    chains = os.path.join(args.out, "chains")
+    if os.path.exists(chains) and not os.path.isdir(chains):
+        raise BadInput(f"--out: {chains} (the chain cache) is not a directory")
     outputs = Outputs()
-    for name in ("results.json", "sweep.json", "shifted.json", "figure3a_P.png"):
+    for name in ("results.json", "sweep.json", "shifted.json", "figure3a_P.png",
+                 "figure1d_times.png", "confusion_esec.png", "confusion_sec.png"):
         outputs.add(os.path.join(args.out, name), "--out")
     if args.build_library:
         for path in library_paths(args.library).values():

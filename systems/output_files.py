@@ -23,12 +23,21 @@ def check_output_path(path: str) -> str:
     otherwise. Commands call it before their work, so that a bad path fails at once."""
     if not isinstance(path, str) or not path.strip():
         raise OutputError(f"{path!r}: an output path must not be empty")
+    if path.endswith(("/", os.sep)):
+        raise OutputError(f"{path}: names a folder, not a file")
     full = os.path.abspath(path)
     if os.path.isdir(full) and not os.path.islink(full):
         raise OutputError(f"{path}: is a directory")
+    if os.path.exists(full) and not os.path.isfile(full):
+        # a device (/dev/null), a FIFO, a socket: renaming over it would replace it
+        raise OutputError(f"{path}: is not a regular file")
+    if len(os.path.basename(full).encode()) > 255:
+        raise OutputError(f"{path}: the file name is longer than 255 bytes")
     folder = os.path.dirname(full)
     parent = folder
     while not os.path.exists(parent):
+        if os.path.islink(parent):
+            raise OutputError(f"{path}: {parent} is a broken symlink")
         parent = os.path.dirname(parent)
     if not os.path.isdir(parent):
         raise OutputError(f"{path}: {parent} is not a directory")

@@ -44,6 +44,20 @@ def _untagged(loader, suffix, node):
 _Loader.add_multi_constructor("!", _untagged)
 
 
+def _unique_mapping(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            mark = key_node.start_mark
+            raise ScenarioError(loader.name, str(key), f"given twice (line {mark.line + 1})")
+        seen.add(key)
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_Loader.construct_mapping = _unique_mapping
+
+
 def _show(value) -> str:
     text = "null" if value is None else repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -116,11 +130,15 @@ def load_typed(schema, path: str, defaults=None):
         raise ScenarioError(path, None, "no such file")
     if os.path.isdir(path):
         raise ScenarioError(path, None, "is a directory, not a scenario file")
+    if not os.path.isfile(path):
+        raise ScenarioError(path, None, "is not a regular file")
     try:
         with open(path, encoding="utf-8") as f:
             data = yaml.load(f, Loader=_Loader)  # noqa: S506 (a safe loader)
     except OSError as e:
         raise ScenarioError(path, None, f"cannot be read: {e.strerror or e}") from None
+    except RecursionError:
+        raise ScenarioError(path, None, "nested too deeply") from None
     except UnicodeDecodeError:
         raise ScenarioError(path, None, "not a text file (UTF-8)") from None
     except yaml.YAMLError as e:

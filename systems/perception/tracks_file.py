@@ -15,7 +15,8 @@ Units and frames:
       world frame whose ``up`` points against gravity (``units`` must be ``"m"``);
     * ``view`` holds the camera's unit ``right``/``forward``/``up`` axes in that world
       frame (mutually orthogonal); they order left/right, front/back, above/below;
-    * ``fps`` is the nominal frame rate (informational; ``t`` is what counts).
+    * ``fps`` is the frame rate: the replay steps at it from the first frame's ``t`` to
+      the last's, each step reading the latest frame (``t`` is when a frame was seen).
 
 Objects: exactly one ``"hand"``, exactly one ``"ground"``, any number of ``"object"``.
 An object missing from a frame's ``boxes`` is not visible in that frame (its row of
@@ -329,6 +330,8 @@ def _read_json(path: str):
         raw = f.read()
     try:
         return json.loads(raw, object_pairs_hook=_unique_keys)
+    except RecursionError:
+        raise TracksError(path, "json", "not a tracks file: nested too deeply") from None
     except json.JSONDecodeError as e:
         raise TracksError(path, "json", f"not valid JSON: {e.msg} at line {e.lineno} "
                           f"column {e.colno}") from None
@@ -524,6 +527,8 @@ def _load_clouds(npz_path: str, names: tuple, visible: np.ndarray) -> list:
                 points = archive[key]
             except Exception as e:  # e.g. an object array refused by allow_pickle=False
                 raise TracksError(npz_path, key, f"unreadable array: {e}", frame=k) from None
+            if not isinstance(points, np.ndarray):   # a member that is not a .npy
+                raise TracksError(npz_path, key, "not a .npy array", frame=k)
             if points.ndim != 2 or points.shape[1] != 3 or points.dtype.kind not in "fiu":
                 raise TracksError(npz_path, key, f"expected a (k, 3) float array, got "
                                   f"{points.dtype} of shape {points.shape}", frame=k)
@@ -558,6 +563,11 @@ def load_tracks(path: str | os.PathLike,
     data = _read_json(path)
     fps, view, names, kinds = _parse_header(path, data)
     times, boxes, destroyed = _parse_frames(path, _required(path, data, "frames"), names)
+    steps = (times[-1] - times[0]) * fps
+    if steps > MAX_FRAMES:   # the replay steps at fps from the first frame to the last
+        raise TracksError(path, "frames", f"{times[-1] - times[0]:g} s at {fps:g} fps is "
+                          f"{steps:.3g} replay steps: at most {MAX_FRAMES} (about 9 hours "
+                          "at 30 fps)")
     tracks = Tracks(path=path, fps=fps, view=view, names=names, kinds=kinds, times=times,
                     boxes=boxes, destroyed=destroyed)
     if clouds is None:

@@ -17,11 +17,13 @@ import esec_drake.cli.robot_action as robot_cli
 import esec_drake.cli.run as run_cli
 import esec_drake.cli.study as study_cli
 import esec_drake.diagrams.block_world as block_world
+from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths
 from esec_drake.resources import scene_file
 
 SEQUENCE1 = scene_file("sequence1.yaml")
 CELL = scene_file("scenes/robot_cell.yaml")
 TRACKS = scene_file("examples/hide.tracks.json")
+LIBRARY_ESEC = library_paths(DEFAULT_LIBRARY)["esec"]
 
 
 @pytest.fixture(autouse=True)
@@ -58,6 +60,11 @@ def raw(tmp, text, name="sequence.yaml"):
 
 def tracks(tmp, name="in.json"):
     (tmp / name).write_bytes(open(TRACKS, "rb").read())
+    return str(tmp / name)
+
+
+def fifo(tmp, name="pipe.json"):
+    os.mkfifo(tmp / name)
     return str(tmp / name)
 
 
@@ -125,7 +132,28 @@ CASES = {
                                 "is not a directory"),
     "run/timeline-in-proc": (run_cli, lambda t: [SEQUENCE1, "--timeline", "/proc/x.png"],
                              "cannot write in /proc"),
+    "run/json-is-the-cell-file": (run_cli, lambda t: [sequence(t, cell=raw(t, open(CELL).read(),
+                                                                          "cell.yaml")),
+                                                      "--json", str(t / "cell.yaml")],
+                                  "is an input of this command"),
+    "run/duplicate-key": (run_cli, lambda t: [raw(t, "sequence: 1\nsequence: 2\n")],
+                          "sequence: given twice"),
+    "run/timeline-not-a-figure": (run_cli, lambda t: [SEQUENCE1, "--timeline", str(t / "a.xyz")],
+                                  "needs .png"),
+    "run/a-fifo": (run_cli, lambda t: [fifo(t)], "is not a regular file"),
     # encode
+    "encode/json-a-device": (encode_cli, lambda t: [tracks(t), "--json", "/dev/null"],
+                             "is not a regular file"),
+    "encode/json-ends-in-a-slash": (encode_cli, lambda t: [tracks(t), "--json", str(t) + "/x/"],
+                                    "names a folder"),
+    "encode/json-is-the-library": (encode_cli, lambda t: [tracks(t), "--predict", "--json",
+                                                          LIBRARY_ESEC],
+                                   "is an input of this command"),
+    "encode/library-empty": (encode_cli, lambda t: [tracks(t), "--predict", "--library", ""],
+                             "--library"),
+    "encode/nested-too-deeply": (encode_cli, lambda t: [raw(t, "[" * 100000, "deep.json")],
+                                 "nested too deeply"),
+    "encode/a-fifo": (encode_cli, lambda t: [fifo(t)], "is not a regular file"),
     "encode/json-in-proc": (encode_cli, lambda t: [tracks(t), "--json", "/proc/x.json"],
                             "cannot write in /proc"),
     "encode/json-parent-a-file": (encode_cli, lambda t: [tracks(t), "--json",
@@ -163,6 +191,7 @@ CASES = {
     "chain/tot-inf": (chain_cli, lambda t: ["--source", results(t, set_tot(math.inf))],
                       "trials[3].tot"),
     "chain/out-a-file": (chain_cli, lambda t: ["--out", tracks(t)], "is not a directory"),
+    "chain/out-empty": (chain_cli, lambda t: ["--out", ""], "must not be empty"),
     "chain/seed": (chain_cli, lambda t: ["--seed", "-1"], "--seed"),
     "chain/draws-huge": (chain_cli, lambda t: ["--draws", "100000000"], "--draws"),
     "chain/source": (chain_cli, lambda t: ["--source", "tabel1"], "unknown source"),
@@ -182,6 +211,11 @@ CASES = {
     "study/out": (study_cli, lambda t: ["--out", "/proc/study"], "cannot write in /proc"),
     "study/variants-huge": (study_cli, lambda t: ["--variants", "100000", "--out", str(t / "o")],
                             "--variants must be in 1..1000"),
+    "study/jobs-huge": (study_cli, lambda t: ["--jobs", "100000", "--out", str(t / "o")],
+                        "--jobs"),
+    "study/out-empty": (study_cli, lambda t: ["--out", ""], "must not be empty"),
+    "demo/out-empty": (demo_cli, lambda t: ["--out", ""], "must not be empty"),
+    "bench/study-baseline-empty": (bench_cli, lambda t: ["--study-baseline", ""], "revision"),
     "study/jobs": (study_cli, lambda t: ["--jobs", "0", "--out", str(t / "o")], "--jobs"),
     "robot-action/scenario": (robot_cli, lambda t: ["--action", "hide", "--robot", "left",
                                                     "--scenario", raw(t, "a: [\n")],
@@ -197,7 +231,7 @@ def snapshot(folder):
     for root, dirs, files in os.walk(folder):
         for name in dirs + files:
             path = os.path.join(root, name)
-            out[path] = None if os.path.isdir(path) else hashlib.sha256(
+            out[path] = None if not os.path.isfile(path) else hashlib.sha256(
                 open(path, "rb").read()).hexdigest()
     return out
 
