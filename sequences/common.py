@@ -26,6 +26,7 @@ import sys
 
 from esec_drake.cli.main import prog, version
 from esec_drake.output_files import OutputError, check_output_path
+from esec_drake.study.progress import quiet  # noqa: F401  (-q, for the commands' progress)
 
 EXIT_DONE, EXIT_UNFINISHED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 # --perception: what watches the scene, the same name and default in every command
@@ -90,11 +91,6 @@ class _DrakeMessages(logging.Filter):
 
     def filter(self, record) -> bool:
         return record.levelno >= self.level
-
-
-def quiet() -> bool:
-    """Whether progress lines are to be left out (-q)."""
-    return not log.isEnabledFor(logging.INFO)
 
 
 def wrote(path: str, what: str) -> None:

@@ -37,7 +37,7 @@ import sys
 import time
 import traceback
 
-from esec_drake.study.progress import Progress
+from esec_drake.study.progress import Progress, quiet
 from esec_drake.study.variants import noise_seed
 
 # The version of the chain behaviour: the same scenario simulated by code of the same
@@ -253,8 +253,9 @@ class ChainSource:
         why = ([f"{stale} made from other inputs"] if stale else []) + \
               ([f"{unreadable} unreadable"] if unreadable else [])
         note = f" (re-simulating {', '.join(why)})" if why else ""
-        print(f"{label}: {total} chains, {len(found)} cached in {folder}, "
-              f"{len(tasks)} to simulate{note}", file=sys.stderr)
+        if not quiet():
+            print(f"{label}: {total} chains, {len(found)} cached in {folder}, "
+                  f"{len(tasks)} to simulate{note}", file=sys.stderr)
         start = time.perf_counter()
         if tasks:
             bar = Progress(label, len(tasks))

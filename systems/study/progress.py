@@ -7,6 +7,12 @@ import sys
 import time
 
 
+def quiet() -> bool:
+    """Whether a command was asked for -q (its "esec" logger set above INFO); outside the
+    commands (a script using ChainSource) progress is shown."""
+    return logging.getLogger("esec").level > logging.INFO
+
+
 class Progress:
     """A one-line progress bar on stderr: label, done/total, elapsed, ETA."""
 
@@ -20,8 +26,8 @@ class Progress:
         self.show()
 
     def show(self, end: str = "") -> None:
-        if not logging.getLogger("esec").isEnabledFor(logging.INFO):
-            return   # the command's -q
+        if quiet():
+            return
         now = time.perf_counter()
         if not end and self.done and now - self.shown < self.period:
             return
