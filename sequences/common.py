@@ -208,7 +208,10 @@ def run_main(parser: CommandParser, body, argv=None) -> int:
         print(f"{parser.prog}: error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:   # the reader of stdout went away (| head): not our error
-        sys.stderr.close()
+        try:   # (and Python's flush of stdout at exit must not report it either)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
         return EXIT_DONE
     except KeyboardInterrupt:
         print(f"{parser.prog}: interrupted", file=sys.stderr)
