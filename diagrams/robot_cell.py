@@ -49,7 +49,7 @@ from esec_drake.robot.commands import ActionTargets, RobotCommand
 from esec_drake.robot.dmp_trajectory_source import DmpTrajectorySource, hand_down
 from esec_drake.robot.grasp_monitor import GraspMonitor, MonitoredRobot, declare_grasp_welds
 from esec_drake.robot.hand_controller import HandController
-from esec_drake.scenario_files import load_typed
+from esec_drake.scenario_files import ScenarioError, load_typed
 
 SCENARIO = scene_file("scenes/robot_cell.yaml")
 # Where a recording's viewer starts (world frame, metres): in front of the table (1.4 m x
@@ -128,11 +128,58 @@ class RobotCellScenario:
         return targets
 
 
+class CellBuildError(ValueError):
+    """The robot cell's Diagram cannot be built from its scenario (a model, a camera or
+    plant setting Drake refuses): one line, before anything is simulated."""
+
+
+def _one_line(error: Exception) -> str:
+    return " ".join(str(error).split()) or type(error).__name__
+
+
 def load_scenario(path: str = SCENARIO, **overrides) -> RobotCellScenario:
     """The robot-cell scenario file (ScenarioError, one line naming file and field, on a
     mistake in it)."""
-    scenario = load_typed(RobotCellScenario, path)
-    return dataclasses.replace(scenario, **overrides)
+    scenario = dataclasses.replace(load_typed(RobotCellScenario, path), **overrides)
+    check_cell(path, scenario)
+    return scenario
+
+
+def check_cell(path: str, scenario: RobotCellScenario) -> None:
+    """The ranges of a cell scenario's own values (kinds are load_typed's; what only Drake
+    can judge, such as the models, is found when the Diagram is built: CellBuildError)."""
+    def bad(field, problem):
+        raise ScenarioError(path, field, problem)
+
+    if scenario.perception not in ("camera", "oracle"):
+        bad("perception", f"unknown perception {scenario.perception!r}; valid: camera, oracle")
+    if not scenario.grasp_tolerance > 0:
+        bad("grasp_tolerance", f"must be > 0 m, got {scenario.grasp_tolerance}")
+    motion = scenario.motion
+    for name in ("average_speed", "sample_spacing"):
+        if not getattr(motion, name) > 0:
+            bad(f"motion.{name}", f"must be > 0, got {getattr(motion, name)}")
+    for name in ("min_piece_seconds", "open_seconds", "close_seconds"):
+        if not getattr(motion, name) >= 0:
+            bad(f"motion.{name}", f"must be >= 0 s, got {getattr(motion, name)}")
+    if not scenario.camera.fps > 0:
+        bad("camera.fps", f"must be > 0, got {scenario.camera.fps}")
+    if not scenario.plant.time_step > 0:
+        bad("plant.time_step", f"must be > 0 s (a discrete plant), got {scenario.plant.time_step}")
+    if not scenario.noise.sigma_m >= 0:
+        bad("noise.sigma_m", f"must be >= 0 m, got {scenario.noise.sigma_m}")
+    if not 0 <= scenario.noise.dropout <= 1:
+        bad("noise.dropout", f"must be in [0, 1], got {scenario.noise.dropout}")
+    for name, config in scenario.configurations.items():
+        if not config.directives:
+            bad(f"configurations.{name}.directives", "missing: the models of the cell")
+        if not config.objects:
+            bad(f"configurations.{name}.objects", "no objects to watch")
+    if scenario.library:
+        from esec_drake.prediction.library import library_paths
+        for file in library_paths(scenario.library).values():
+            if not os.path.isfile(file):
+                bad("library", f"{file}: no such library file")
 
 
 @dataclass
@@ -437,8 +484,11 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
 
     targets = scenario.targets(config, action)
     meshcat = local_meshcat() if record else None
-    cell = build_robot_cell(scenario, config, robot, {robot: RobotCommand(1, action, targets)},
-                            meshcat)
+    try:
+        cell = build_robot_cell(scenario, config, robot,
+                                {robot: RobotCommand(1, action, targets)}, meshcat)
+    except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
+        raise CellBuildError(_one_line(e)) from e
     simulator, root = start_simulation(cell.diagram, cell.monitor, cell.visualizer, svg)
     source = cell.robots[robot].source
     source_context = source.GetMyContextFromRoot(root)

@@ -29,6 +29,7 @@ from pydrake.systems.framework import DiagramBuilder
 from esec_drake.diagrams.block_world import local_meshcat
 from esec_drake.diagrams.esec_pipeline import add_esec_chain
 from esec_drake.diagrams.robot_cell import (
+    CellBuildError,
     TimedRun,
     add_cell_plant,
     add_predictor,
@@ -203,7 +204,10 @@ def simulate_game(sequence: SequenceScenario, record: str | None = None,
                   perception: str | None = None) -> GameRun:
     """Run the sequence until its last action ends, a fault ends it, or the timeout."""
     meshcat = local_meshcat() if record else None
-    game = build_robot_game(sequence, meshcat, perception)
+    try:
+        game = build_robot_game(sequence, meshcat, perception)
+    except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
+        raise CellBuildError(" ".join(str(e).split()) or type(e).__name__) from e
     simulator, root = start_simulation(game.diagram, game.monitor, game.visualizer, svg)
     sequencer_context = game.sequencer.GetMyContextFromRoot(root)
     start = time.perf_counter()

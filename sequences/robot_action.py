@@ -31,7 +31,12 @@ from esec_drake.cli.common import (
     run_main,
     wrote,
 )
-from esec_drake.diagrams.robot_cell import SCENARIO, load_scenario, simulate_action
+from esec_drake.diagrams.robot_cell import (
+    SCENARIO,
+    CellBuildError,
+    load_scenario,
+    simulate_action,
+)
 from esec_drake.event_chain.esec_table import format_esec
 from esec_drake.output_files import write_json
 from esec_drake.robot.action_plans import ACTIONS
@@ -101,8 +106,11 @@ def act(args) -> int:
         print(f"\r  t={t:5.1f} s  [{'#' * bar}{'.' * (20 - bar)}]  {status.state:8}",
               end="", file=sys.stderr, flush=True)
 
-    run = simulate_action(scenario, args.config, args.robot, args.action, record=args.record,
-                          svg=args.svg, progress=progress)
+    try:
+        run = simulate_action(scenario, args.config, args.robot, args.action,
+                              record=args.record, svg=args.svg, progress=progress)
+    except CellBuildError as e:   # raised as the Diagram is built, before it runs
+        raise BadInput(f"{args.scenario}: the robot cell cannot be built: {e}") from None
     if not quiet():
         print(file=sys.stderr)
     result = run_json(run)

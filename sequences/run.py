@@ -32,6 +32,7 @@ import sys
 
 from esec_drake.cli.common import (
     EXIT_UNFINISHED,
+    BadInput,
     CommandParser,
     Outputs,
     add_perception,
@@ -42,6 +43,7 @@ from esec_drake.cli.common import (
     sequence_inputs,
     wrote,
 )
+from esec_drake.diagrams.robot_cell import CellBuildError
 from esec_drake.diagrams.robot_game import MODES, PREDICT_AMONG, load_sequence, simulate_game
 from esec_drake.output_files import save_figure, write_json
 
@@ -180,8 +182,11 @@ def play(args) -> int:
         print(f"\r  t={t:5.1f} s  actions done {done}/{len(report.state.end)}", end="",
               file=sys.stderr, flush=True)
 
-    result = run(args.scenario, args.mode, args.json, progress, args.predict_among,
-                 args.record, args.svg, args.timeline, args.perception)
+    try:
+        result = run(args.scenario, args.mode, args.json, progress, args.predict_among,
+                     args.record, args.svg, args.timeline, args.perception)
+    except CellBuildError as e:   # raised as the Diagram is built, before it runs
+        raise BadInput(f"{scenario.cell}: the robot cell cannot be built: {e}") from None
     if not quiet():
         print(file=sys.stderr)
     among = ("every class of the library" if result["predict_among"] == "library"

@@ -63,6 +63,14 @@ def tracks(tmp, name="in.json"):
     return str(tmp / name)
 
 
+def cell(tmp, old, new):
+    """The shipped robot cell with one line's ``old`` replaced by ``new``."""
+    text = open(CELL).read()
+    assert old in text, old
+    (tmp / "cell.yaml").write_text(text.replace(old, new))
+    return str(tmp / "cell.yaml")
+
+
 def fifo(tmp, name="pipe.json"):
     os.mkfifo(tmp / name)
     return str(tmp / name)
@@ -141,6 +149,17 @@ CASES = {
     "run/timeline-not-a-figure": (run_cli, lambda t: [SEQUENCE1, "--timeline", str(t / "a.xyz")],
                                   "needs .png"),
     "run/a-fifo": (run_cli, lambda t: [fifo(t)], "is not a regular file"),
+    "run/cell-fps-zero": (run_cli, lambda t: [sequence(t, cell=cell(t, "fps: 30", "fps: 0"))],
+                          "camera.fps: must be > 0"),
+    "run/cell-grasp-tolerance": (run_cli, lambda t: [sequence(t, cell=cell(
+        t, "grasp_tolerance: 0.015", "grasp_tolerance: -1"))], "grasp_tolerance: must be > 0"),
+    "run/cell-time-step": (run_cli, lambda t: [sequence(t, cell=cell(
+        t, "time_step: 0.01", "time_step: 0"))], "plant.time_step: must be > 0"),
+    "run/cell-speed": (run_cli, lambda t: [sequence(t, cell=cell(
+        t, "average_speed: 0.09", "average_speed: 0"))], "motion.average_speed"),
+    "robot-action/cell-perception": (robot_cli, lambda t: [
+        "--action", "hide", "--robot", "left", "--scenario",
+        cell(t, "perception: camera", "perception: lidar")], "unknown perception 'lidar'"),
     # encode
     "encode/json-a-device": (encode_cli, lambda t: [tracks(t), "--json", "/dev/null"],
                              "is not a regular file"),
@@ -279,3 +298,20 @@ def test_quiet_leaves_out_progress_and_wrote_lines(tmp_path, capsys):
     captured = capsys.readouterr()
     assert captured.err == "" and "roles:" in captured.out
     assert (tmp_path / "b.json").is_file()
+
+
+def test_a_cell_drake_cannot_build_is_one_line_before_any_simulation(tmp_path, capsys,
+                                                                     monkeypatch):
+    """What only Drake can judge (here a model file that does not exist) is found when the
+    game's Diagram is built, before its first step: the real simulate_game, whose
+    simulator is never started."""
+    import esec_drake.diagrams.robot_game as robot_game
+    monkeypatch.setattr(run_cli, "simulate_game", robot_game.simulate_game)
+    monkeypatch.setattr(robot_game, "start_simulation", lambda *a, **k: pytest.fail("started"))
+    bad = cell(tmp_path, "robot_cell/config1.dmd.yaml", "robot_cell/nope.dmd.yaml")
+    before = snapshot(tmp_path)
+    assert run_cli.main([sequence(tmp_path, cell=bad), "--json", str(tmp_path / "g.json")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "the robot cell cannot be built" in lines[0], lines
+    assert "nope.dmd.yaml" in lines[0]
+    assert set(snapshot(tmp_path)) - set(before) == {str(tmp_path / "sequence.yaml")}
