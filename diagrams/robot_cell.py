@@ -133,7 +133,8 @@ class CellBuildError(ValueError):
     plant setting Drake refuses): one line, before anything is simulated."""
 
 
-def _one_line(error: Exception) -> str:
+def one_line(error: Exception) -> str:
+    """An exception's message on one line (Drake's span several)."""
     return " ".join(str(error).split()) or type(error).__name__
 
 
@@ -488,7 +489,7 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
         cell = build_robot_cell(scenario, config, robot,
                                 {robot: RobotCommand(1, action, targets)}, meshcat)
     except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
-        raise CellBuildError(_one_line(e)) from e
+        raise CellBuildError(one_line(e)) from e
     simulator, root = start_simulation(cell.diagram, cell.monitor, cell.visualizer, svg)
     source = cell.robots[robot].source
     source_context = source.GetMyContextFromRoot(root)

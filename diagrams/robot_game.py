@@ -37,6 +37,7 @@ from esec_drake.diagrams.robot_cell import (
     add_visualizer,
     add_watcher,
     load_scenario,
+    one_line,
     save_recording,
     start_simulation,
 )
@@ -207,7 +208,7 @@ def simulate_game(sequence: SequenceScenario, record: str | None = None,
     try:
         game = build_robot_game(sequence, meshcat, perception)
     except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
-        raise CellBuildError(" ".join(str(e).split()) or type(e).__name__) from e
+        raise CellBuildError(one_line(e)) from e
     simulator, root = start_simulation(game.diagram, game.monitor, game.visualizer, svg)
     sequencer_context = game.sequencer.GetMyContextFromRoot(root)
     start = time.perf_counter()
