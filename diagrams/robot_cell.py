@@ -18,6 +18,7 @@ both arms are background to the camera.
 A scenario is typed YAML (sequences/scenes/robot_cell.yaml) read with yaml_load_typed.
 """
 import dataclasses
+import functools
 import os
 from dataclasses import dataclass, field
 
@@ -136,6 +137,20 @@ class CellBuildError(ValueError):
 def one_line(error: Exception) -> str:
     """An exception's message on one line (Drake's span several)."""
     return " ".join(str(error).split()) or type(error).__name__
+
+
+def raises_cell_build_error(build):
+    """``build`` (a Diagram builder) with what Drake or our Systems refuse while building
+    (a model that does not exist, a camera setting) raised as one-line CellBuildErrors."""
+    @functools.wraps(build)
+    def wrapped(*args, **kwargs):
+        try:
+            return build(*args, **kwargs)
+        except (CellBuildError, ScenarioError):
+            raise
+        except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
+            raise CellBuildError(one_line(e)) from e
+    return wrapped
 
 
 def load_scenario(path: str = SCENARIO, **overrides) -> RobotCellScenario:
@@ -391,6 +406,7 @@ def add_visualizer(builder, cell: CellPlant, scenario: RobotCellScenario, meshca
         MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1.0 / scenario.camera.fps))
 
 
+@raises_cell_build_error
 def build_robot_cell(scenario: RobotCellScenario, config: str, watched: str,
                      commands: dict | None = None, meshcat: Meshcat | None = None,
                      predict: bool = True) -> RobotCell:
@@ -485,11 +501,8 @@ def simulate_action(scenario: RobotCellScenario, config: str, robot: str, action
 
     targets = scenario.targets(config, action)
     meshcat = local_meshcat() if record else None
-    try:
-        cell = build_robot_cell(scenario, config, robot,
-                                {robot: RobotCommand(1, action, targets)}, meshcat)
-    except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
-        raise CellBuildError(one_line(e)) from e
+    cell = build_robot_cell(scenario, config, robot, {robot: RobotCommand(1, action, targets)},
+                            meshcat)
     simulator, root = start_simulation(cell.diagram, cell.monitor, cell.visualizer, svg)
     source = cell.robots[robot].source
     source_context = source.GetMyContextFromRoot(root)

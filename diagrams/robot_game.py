@@ -29,7 +29,6 @@ from pydrake.systems.framework import DiagramBuilder
 from esec_drake.diagrams.block_world import local_meshcat
 from esec_drake.diagrams.esec_pipeline import add_esec_chain
 from esec_drake.diagrams.robot_cell import (
-    CellBuildError,
     TimedRun,
     add_cell_plant,
     add_predictor,
@@ -37,7 +36,7 @@ from esec_drake.diagrams.robot_cell import (
     add_visualizer,
     add_watcher,
     load_scenario,
-    one_line,
+    raises_cell_build_error,
     save_recording,
     start_simulation,
 )
@@ -140,6 +139,7 @@ class RobotGame:
     robot_models: list
 
 
+@raises_cell_build_error
 def build_robot_game(sequence: SequenceScenario, meshcat: Meshcat | None = None,
                      perception: str | None = None) -> RobotGame:
     """The game's Diagram; ``perception`` ("camera" or "oracle") overrides the cell
@@ -205,10 +205,7 @@ def simulate_game(sequence: SequenceScenario, record: str | None = None,
                   perception: str | None = None) -> GameRun:
     """Run the sequence until its last action ends, a fault ends it, or the timeout."""
     meshcat = local_meshcat() if record else None
-    try:
-        game = build_robot_game(sequence, meshcat, perception)
-    except (RuntimeError, ValueError, ArithmeticError, TypeError) as e:
-        raise CellBuildError(one_line(e)) from e
+    game = build_robot_game(sequence, meshcat, perception)
     simulator, root = start_simulation(game.diagram, game.monitor, game.visualizer, svg)
     sequencer_context = game.sequencer.GetMyContextFromRoot(root)
     start = time.perf_counter()

@@ -179,13 +179,12 @@ def check(args):
         raise BadInput(f"--variant must be >= 0, got {args.variant}")
     out_folder(args.out)
     args.sequence, sequence = sequence_arg(args.sequence)
-    from esec_drake.diagrams.robot_cell import CellBuildError, one_line
+    from esec_drake.diagrams.robot_cell import CellBuildError
     from esec_drake.diagrams.robot_game import build_robot_game
     try:   # a few seconds: a cell Drake refuses must not wait until after the Hide
         build_robot_game(sequence, perception=args.perception)
-    except (CellBuildError, RuntimeError, ValueError, ArithmeticError, TypeError) as e:
-        raise BadInput(f"{sequence.cell}: the robot cell cannot be built: "
-                       f"{one_line(e)}") from None
+    except CellBuildError as e:
+        raise BadInput(f"{sequence.cell}: the robot cell cannot be built: {e}") from None
     outputs = Outputs(sequence_inputs(args.sequence, sequence))
     paths = [] if args.no_hide else list(hide_paths(args.out).values())
     for mode in modes:

@@ -94,10 +94,6 @@ def parser() -> CommandParser:
     return p
 
 
-def parse_args(argv):
-    return parser().parse_args(argv)
-
-
 def tracks_path(name: str) -> str:
     """A tracks file given on the command line: a path, or a shipped example's name
     (``examples/hide.tracks.json`` or ``hide.tracks.json``) when no such file is here."""

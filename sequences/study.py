@@ -151,10 +151,6 @@ def parser() -> CommandParser:
     return p
 
 
-def parse_args(argv):
-    return parser().parse_args(argv)
-
-
 def check_args(args) -> list[str]:
     """Validate the options; returns the actions to study."""
     known = available_actions()

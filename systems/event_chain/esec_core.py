@@ -33,9 +33,9 @@ window late. A DSR cell that goes from a moving value (MT, FMT, GC, MA) to a sti
 (HT, S) is therefore dated ``dsr_window`` before it was seen, but never before that
 cell's previous change: the stop belongs with the event that ended the motion (a touch,
 a release), not a column of its own; one that falls within a window after its pair's
-touch while the touch's column is still open is dated at the touch. A motion that starts is seen as soon as it has
-covered the stable distance, which is when the touching changes it causes are seen too,
-so those changes are dated as seen. A column is made once no change can be dated into
+touch while the touch's column is still open is dated at the touch. A motion that
+starts is seen as soon as it has covered the stable distance, which is when the
+touching changes it causes are seen too, so those changes are dated as seen. A column is made once no change can be dated into
 it any more: ``merge_window + flicker_time + dsr_window`` after its first onset.
 
 A new role is confirmed ``flicker_time`` after its touch began; the cells since then are
