@@ -24,6 +24,7 @@ SUBCOMMANDS = {
     "run": ("run", "two robots play a sequence, each predicting the other"),
     "demo": ("demo", "the camera Hide against Figure 1, then sequence 1 in 3 modes"),
     "bench": ("bench", "frame rates and real-time factors of the pipeline"),
+    "human-study": ("human_study", "the paper's human experiment in a browser; its figures"),
 }
 
 _DIRECT = "python -m sequences."   # the usage a module shows when run on its own
