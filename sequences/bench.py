@@ -23,6 +23,13 @@
     median wall seconds of each and their ratio (target: this code within 1.5x of the
     baseline's). REV is extracted with ``git archive`` (``esec_drake.cli.revision``).
 
+(h) Only with ``--human-study``, and then alone: the human experiment's page in headless
+    Chromium against a server of the full pool (300 + 10 stimuli, made into
+    out/human_study/stimuli if missing: minutes, once): from opening the address to the
+    consent page, to the first trial ready, and to its first frame drawn (target: within
+    2 s), and between an answer and the next scene's first frame; a fresh browser
+    profile per repeat. Beside them, the stimuli's sizes (target: a few MB at most).
+
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
 The machine is noisy: compare ratios within one run, not absolute numbers across runs.
@@ -152,6 +159,60 @@ def bench_study(baseline: str, repeats: int) -> dict:
     return {label: statistics.median(runs) for label, runs in seconds.items()}
 
 
+def bench_human_study(repeats: int) -> dict:
+    """Seconds from opening the page to the consent page, to the first trial ready and
+    to its first frame; from an answer to the next frame; and the stimuli's sizes."""
+    import os
+    import re
+    import subprocess
+    import tempfile
+
+    from playwright.sync_api import sync_playwright
+
+    from esec_drake.cli.human_study import DEFAULT_STIMULI
+    from esec_drake.human_study.participants import CHROMIUM
+    times = {"consent page": [], "first trial ready": [], "first frame": [], "next frame": []}
+    with tempfile.TemporaryDirectory(prefix="esec_bench_") as tmp:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "esec_drake.cli", "human-study", "serve", "--db",
+             os.path.join(tmp, "bench.sqlite"), "--port", "0", "--stimuli", DEFAULT_STIMULI],
+            stdout=subprocess.PIPE, text=True)
+        try:
+            url = re.search(r"at (http://\S+)", server.stdout.readline()).group(1)
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path=CHROMIUM, headless=True)
+                for _ in range(repeats):
+                    page = browser.new_context().new_page()   # a new participant
+                    start = time.perf_counter()
+                    page.goto(url)
+                    page.wait_for_selector("#agree")
+                    times["consent page"].append(time.perf_counter() - start)
+                    page.click("#agree")
+                    page.wait_for_function("window.esecState.phase === 'ready'")
+                    times["first trial ready"].append(time.perf_counter() - start)
+                    page.keyboard.press("Space")
+                    page.wait_for_function("window.esecState.player.frame >= 0", polling="raf")
+                    times["first frame"].append(time.perf_counter() - start)
+                    page.keyboard.press("Space")                 # the press
+                    page.wait_for_function("window.esecState.phase === 'asking'")
+                    page.click("#choices button")
+                    answered = time.perf_counter()
+                    page.wait_for_function("window.esecState.phase === 'ready'")
+                    page.keyboard.press("Space")
+                    page.wait_for_function("window.esecState.player.frame >= 0", polling="raf")
+                    times["next frame"].append(time.perf_counter() - answered)
+                    page.context.close()
+                browser.close()
+        finally:
+            server.send_signal(2)
+            server.wait(timeout=30)
+    sizes = [os.path.getsize(os.path.join(DEFAULT_STIMULI, f))
+             for f in os.listdir(DEFAULT_STIMULI) if f.endswith(".json")]
+    return {**{k: statistics.median(v) for k, v in times.items()},
+            "stimuli": len(sizes), "median kB": statistics.median(sizes) / 1e3,
+            "max kB": max(sizes) / 1e3}
+
+
 def parser() -> CommandParser:
     p = CommandParser("bench", __doc__)
     p.add_argument("--repeats", type=int, default=3, help="runs of each benchmark, 1..100; "
@@ -161,6 +222,8 @@ def parser() -> CommandParser:
     p.add_argument("--study-baseline", metavar="REV",
                    help="only (g): the 300-trial oracle study at git revision REV and at this "
                         "code, side by side (about 2 x 3 minutes per repeat)")
+    p.add_argument("--human-study", action="store_true",
+                   help="only (h): the human experiment's page load in headless Chromium")
     return p
 
 
@@ -173,6 +236,15 @@ def bench(args) -> int:
     in_range(args.seconds, "--seconds", 0.5, 120.0)
     if args.study_baseline is not None and not args.study_baseline.strip():
         raise BadInput("--study-baseline: give a git revision")
+    if args.human_study:
+        r = bench_human_study(args.repeats)
+        print(f"{'(h) human experiment page, headless Chromium':44} {'s':>8}  target")
+        for what in ("consent page", "first trial ready", "first frame"):
+            print(f"{'    open -> ' + what:44} {r[what]:8.2f}  {'<= 2 s' if what == 'first frame' else ''}")
+        print(f"{'    an answer -> the next scene, first frame':44} {r['next frame']:8.2f}")
+        print(f"{'    stimuli: ' + str(r['stimuli']) + ', kB median / max':44} "
+              f"{r['median kB']:8.0f} / {r['max kB']:.0f}  a few MB at most")
+        return 0
     if args.study_baseline:
         try:
             times = bench_study(args.study_baseline, args.repeats)

@@ -58,7 +58,8 @@ def parser() -> CommandParser:
     p = CommandParser("human-study", __doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.description = __doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n")[1]
     subs = p.add_subparsers(dest="what", required=True, parser_class=_SubParser,
-                            metavar="serve|simulate|analyze")
+                            metavar="serve|simulate|analyze", help="what to do (each has "
+                            "its own --help)")
     serve = subs.add_parser("serve", help="run the experiment's web server",
                             description=__doc__.split("\n\n")[2])
     serve.add_argument("--db", required=True, metavar="FILE.sqlite",

@@ -13,6 +13,7 @@ import esec_drake.cli.bench as bench_cli
 import esec_drake.cli.chain as chain_cli
 import esec_drake.cli.demo as demo_cli
 import esec_drake.cli.encode as encode_cli
+import esec_drake.cli.human_study as human_study_cli
 import esec_drake.cli.robot_action as robot_cli
 import esec_drake.cli.run as run_cli
 import esec_drake.cli.study as study_cli
@@ -272,10 +273,15 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(case, tmp_path, capsys)
 
 
 def test_every_option_has_help_and_named_values_their_choices():
-    for module in (encode_cli, run_cli, chain_cli, demo_cli, bench_cli, study_cli, robot_cli):
+    for module in (encode_cli, run_cli, chain_cli, demo_cli, bench_cli, study_cli, robot_cli,
+                   human_study_cli):
         parser = module.parser()
         for action in parser._actions:
             assert action.help, (parser.prog, action.dest)
+            if isinstance(action.choices, dict):   # subcommands, with options of their own
+                for sub, subparser in action.choices.items():
+                    for inner in subparser._actions:
+                        assert inner.help, (parser.prog, sub, inner.dest)
         options = {a.dest: a for a in parser._actions}
         if "perception" in options:
             assert options["perception"].choices == ("camera", "oracle")

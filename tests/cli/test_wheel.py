@@ -1,5 +1,5 @@
 """The wheel: one import package, esec_drake, with its data (models, scenes, sequences,
-libraries, reference data, the example tracks file) and the ``esec`` console script.
+libraries, reference data, the example tracks file, the human experiment's page) and the ``esec`` console script.
 Built from a copy of the checkout (no build/ left in it, none of its stale files in the
 wheel); not installed (installing Drake in a fresh venv is too slow for the tests)."""
 import configparser
@@ -37,6 +37,10 @@ DATA = [
     "esec_drake/reference/figure1_hide_esec.json",
     "esec_drake/reference/paper_tables.json",
     "esec_drake/reference/iiwa14_kinematics.json",
+    "esec_drake/human_study/static/index.html",
+    "esec_drake/human_study/static/experiment.js",
+    "esec_drake/human_study/static/player.js",
+    "esec_drake/human_study/static/style.css",
 ]
 
 
