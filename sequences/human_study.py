@@ -83,7 +83,9 @@ def parser() -> CommandParser:
     sim = subs.add_parser("simulate", help="scripted participants through a running server",
                           description=__doc__.split("\n\n")[3])
     sim.add_argument("--url", required=True, help="the server's address, as serve printed it")
-    sim.add_argument("--admin-token", required=True, help="the admin token serve printed")
+    sim.add_argument("--admin-token", default=os.environ.get("ESEC_ADMIN_TOKEN"),
+                     help="the admin token serve printed (default: $ESEC_ADMIN_TOKEN, which "
+                     "keeps it out of the process list)")
     sim.add_argument("--participants", type=int, default=3,
                      help=f"how many, 1..{MAX_PARTICIPANTS} (default 3)")
     sim.add_argument("--browsers", type=int, default=1, help="how many of them use the real "
@@ -142,7 +144,7 @@ def _listen(host: str, port: int) -> socket.socket:
 
 
 def serve(args):
-    from esec_drake.human_study.experiment import Experiment
+    from esec_drake.human_study.experiment import ConfigError, Experiment
     from esec_drake.human_study.store import StoreError
     if args.trials is not None:
         in_range(args.trials, "--trials", 1, 300, integer=True)
@@ -161,10 +163,8 @@ def serve(args):
         try:
             experiment = Experiment(args.db, args.stimuli, args.trials, args.variants,
                                     args.seed, args.jobs)
-        except StoreError as e:
+        except (StoreError, ConfigError) as e:
             raise BadInput(str(e)) from None
-        except ValueError as e:
-            raise BadInput(f"--{e}") from None
         return _run_server(experiment, sock, args)
     finally:
         sock.close()
@@ -214,15 +214,17 @@ def simulate(args):
     in_range(args.seed, "--seed", 0, None, integer=True)
     if not args.url.startswith(("http://", "https://")):
         raise BadInput(f"--url: need http://HOST:PORT/, got {args.url!r}")
-    try:
-        timing = admin_get(args.url, "/api/admin/esec", args.admin_token)
+    if not args.admin_token:
+        raise BadInput("--admin-token: give the token serve printed (or set ESEC_ADMIN_TOKEN)")
+    try:   # the server is there and the token is right, before anyone joins
+        admin_get(args.url, "/api/admin/status", args.admin_token)
     except SimulationError as e:
         raise BadInput(str(e)) from None
     people = []
     for i in range(args.participants):
         behaviour = Behaviour.draw(np.random.default_rng([args.seed, i]), args.delay, args.accuracy)
         kind = BrowserParticipant if i < args.browsers else HttpParticipant
-        people.append(kind(args.url, timing, behaviour, args.trials))
+        people.append(kind(args.url, args.admin_token, behaviour, args.trials))
     failures = []
 
     def take_part(person):
@@ -230,6 +232,8 @@ def simulate(args):
             person.run()
         except SimulationError as e:
             failures.append(str(e))
+        except Exception as e:   # a fault of ours: one line here, the rest still run
+            failures.append(f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}")
     threads = [threading.Thread(target=take_part, args=(p,), daemon=True) for p in people]
     for t in threads:
         t.start()

@@ -7,7 +7,9 @@ the ESEC study's (both from the stimulus's ESEC summary), the ESEC column curren
 press (the last one whose onset is not after it) and its offset from the ESEC's
 prediction column (0: the participant pressed during the column at which the ESEC
 decided; None when the ESEC made no correct prediction). P is given for correct answers
-with a press, as the paper's.
+with a press, as the paper's. ``served`` counts how often the trial was sent to the
+browser: more than 1 after a reload in the middle of a trial, when the participant had
+seen its start before.
 
 Figures (matplotlib, as the study's):
 
@@ -58,7 +60,10 @@ def trial_records(answers: list[dict], stimuli: dict[int, dict]) -> list[dict]:
         column = offset = P = None
         if press is not None:
             column = press_column(esec["columns"], press)
-            P = predictive_power(press - esec["t0"], esec["tot"]) if correct else None
+            # a press before the hand appeared is at T = 0 (P = 100): a guess from the
+            # start situation, column 0
+            T = max(0.0, press - esec["t0"])
+            P = predictive_power(T, esec["tot"]) if correct else None
             pred = esec["prediction"]
             if pred["action"] == a["action"] and pred["column"] is not None:
                 offset = column - pred["column"]
@@ -71,7 +76,8 @@ def trial_records(answers: list[dict], stimuli: dict[int, dict]) -> list[dict]:
             "press_time": press, "chosen": a["chosen"], "correct": correct,
             "P": None if P is None else round(P, 3), "tot": esec["tot"], "t0": esec["t0"],
             "esec_column": column, "esec_prediction_column": esec["prediction"]["column"],
-            "column_offset": offset, "esec_P": None if esec_P is None else round(esec_P, 3)})
+            "column_offset": offset, "esec_P": None if esec_P is None else round(esec_P, 3),
+            "served": a.get("served", 1)})
     return records
 
 
@@ -205,7 +211,7 @@ def figure3a(records, summary, path: str) -> str:
         for number in sorted({r["participant"] for r in records}):
             p = _mean(r["P"] for r in records if r["action"] == action and r["participant"] == number)
             if p is not None:
-                ax.plot(i + (hash((number, 1)) % 21 - 10) / 50.0, p, "k.", alpha=0.7)
+                ax.plot(i + (number * 7 % 21 - 10) / 50.0, p, "k.", alpha=0.7)   # jittered
     ax.plot([], [], "k.", label="a participant's mean P")
     ax.set_xticks(range(len(actions)), [a.replace("_", " ") for a in actions], rotation=30)
     ax.set(ylabel="P (%)", title="Figure 3A: predictive power, ESEC and people")

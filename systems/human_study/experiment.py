@@ -25,6 +25,10 @@ class NotFound(Exception):
     """No such participant or trial."""
 
 
+class ConfigError(ValueError):
+    """Options that do not make an experiment (one line, naming the option)."""
+
+
 def pool_pairs(actions, variants: int) -> list[tuple[str, int]]:
     from esec_drake.study.variants import eval_variants
     return [(a, v) for a in actions for v in eval_variants(0, variants)]
@@ -45,18 +49,21 @@ class Experiment:
                  variants: int | None = None, seed: int | None = None, jobs: int = 2):
         from esec_drake.study.variants import available_actions
         self.store = ExperimentStore(db_path)
-        given = {"variants": variants, "trials": trials, "seed": seed}
         stored = self.store.config()
         if stored is None:   # a new file: the defaults for what was not given
+            actions = available_actions()
             variants = 30 if variants is None else variants
-            given = {"variants": variants, "trials": variants * 10 if trials is None else trials,
-                     "seed": 0 if seed is None else seed, "actions": available_actions()}
-        self.config = self.store.configure(given)
+            config = {"variants": variants,
+                      "trials": variants * len(actions) if trials is None else trials,
+                      "seed": 0 if seed is None else seed, "actions": actions}
+            pool = config["variants"] * len(actions)
+            if config["trials"] > pool:   # checked before the file keeps it
+                raise ConfigError(f"--trials: at most {pool} (the pool: {len(actions)} "
+                                  f"actions x {variants} variants), got {trials}")
+        else:
+            config = {"variants": variants, "trials": trials, "seed": seed}
+        self.config = self.store.configure(config)
         self.actions = list(self.config["actions"])
-        if self.config["trials"] > self.config["variants"] * len(self.actions):
-            raise ValueError(f"trials: at most {self.config['variants'] * len(self.actions)} "
-                             f"(the pool: {len(self.actions)} actions x "
-                             f"{self.config['variants']} variants)")
         training = training_pairs(self.actions)
         pool = pool_pairs(self.actions, self.config["variants"])
         self.stimuli = prepare_stimuli(stimuli_folder, training + pool, jobs)
@@ -107,9 +114,11 @@ class Experiment:
             raise Conflict(f"trial {index} is not the next one (that is {p['answered']})")
         stimulus = self.by_id[p["plan"][index]]
         training = index < len(self.training_ids)
+        # nothing in it names or numbers the stimulus: the page must not be able to tell
+        # the action (the training trials' highlight is the one answer it is given)
         header = {"index": index, "total": len(p["plan"]), "training": training,
-                  "stimulus": stimulus["id"],
                   "highlight": stimulus["action"] if training else None}
+        self.store.record_serving(token, index)
         return header, self.payloads[stimulus["id"]]
 
     def answer(self, token: str, index: int, press_time: float | None, chosen: str,
@@ -125,15 +134,23 @@ class Experiment:
         duration = self.stimuli[(stimulus["action"], stimulus["variant"])]["duration"]
         if press_time is not None and not (math.isfinite(press_time)
                                            and 0.0 <= press_time <= duration + 1.0):
-            raise ValueError(f"press_time: seconds on the stimulus's clock, 0..{duration:.2f}, "
-                             "or null for no press")
+            raise ValueError(f"press_time: seconds on the stimulus's clock, 0..{duration + 1:.2f}"
+                             " (its end and a second's slack), or null for no press")
         stored, following = self.store.record_answer(
             token, index, stimulus, index < len(self.training_ids), press_time, chosen, client)
         return {"stored": stored, "next": following, "done": following >= len(p["plan"])}
 
-    def esec_timing(self) -> dict:
-        """Per stimulus id, what simulated participants need to press at the ESEC's
-        moment (the admin endpoint's answer)."""
-        return {str(i): {"action": s["action"], "variant": s["variant"],
-                         **self.stimuli[(s["action"], s["variant"])]["esec"]}
-                for i, s in self.by_id.items()}
+    def esec_plan(self, token: str) -> list[dict]:
+        """What simulated participants need to press at the ESEC's moments: per trial of
+        ``token``'s plan, its stimulus's action, duration and ESEC summary (the admin
+        endpoint's answer; never the participant's)."""
+        p = self.store.participant(token)
+        if p is None:
+            raise NotFound("no such participant")
+        out = []
+        for stimulus_id in p["plan"]:
+            s = self.by_id[stimulus_id]
+            data = self.stimuli[(s["action"], s["variant"])]
+            out.append({"action": s["action"], "variant": s["variant"],
+                        "duration": data["duration"], **data["esec"]})
+        return out

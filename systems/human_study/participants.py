@@ -5,7 +5,8 @@ Each participant draws a delay (lognormal around ``delay`` seconds, 0 for none) 
 accuracy; in a counted trial they press ``delay`` after the ESEC's prediction moment (or
 after the chain's last column if the ESEC did not get it right), in a training trial
 ``delay`` after the scene starts, and they pick the right action with probability
-``accuracy``. The ESEC's moments come from the server's admin endpoint.
+``accuracy``. The ESEC's moments of each participant's trials come from the server's
+admin endpoint (the page itself is told nothing that names the stimulus).
 
 Two kinds, sharing that behaviour:
 
@@ -73,15 +74,16 @@ class Behaviour:
         a = accuracy if accuracy >= 1.0 else float(np.clip(rng.normal(accuracy, 0.03), 0, 1))
         return Behaviour(d, a, rng)
 
-    def target(self, timing: dict, training: bool) -> float:
-        """When to press, s on the stimulus's clock."""
+    def target(self, timing: dict, training: bool) -> float | None:
+        """When to press, s on the stimulus's clock; None: not before the scene ends."""
         jitter = 0.0 if self.delay == 0 else float(self.rng.normal(0.0, 0.1 * self.delay))
         if training:
-            return max(0.0, timing["t0"] + self.delay + jitter)
+            return min(timing["duration"], max(0.0, timing["t0"] + self.delay + jitter))
         pred = timing["prediction"]
         moment = pred["t"] if pred["action"] == timing["action"] and pred["t"] is not None \
             else timing["columns"][-1]
-        return max(0.0, moment + self.delay + jitter)
+        t = max(0.0, moment + self.delay + jitter)
+        return None if t > timing["duration"] else t
 
     def choose(self, action: str, actions: list[str]) -> str:
         if self.rng.random() < self.accuracy:
@@ -98,9 +100,9 @@ def frame_at_or_after(t: float, fps: float) -> float:
 class HttpParticipant:
     """One participant through the JSON API; ``answered`` lists what the server took."""
 
-    def __init__(self, url: str, timing: dict, behaviour: Behaviour, trials: int | None = None,
-                 pace: float = 0.0, fps: float = 30.0):
-        self.url, self.timing, self.b = url.rstrip("/"), timing, behaviour
+    def __init__(self, url: str, admin_token: str, behaviour: Behaviour,
+                 trials: int | None = None, pace: float = 0.0, fps: float = 30.0):
+        self.url, self.admin_token, self.b = url.rstrip("/"), admin_token, behaviour
         self.trials, self.pace, self.fps = trials, pace, fps
         self.token = None
         self.answered: list[dict] = []
@@ -128,13 +130,15 @@ class HttpParticipant:
     def run(self) -> None:
         joined = self._call("POST", "/api/participants", {})
         self.token, status = joined["token"], joined
+        plan = admin_get(self.url, f"/api/admin/participants/{self.token}/plan", self.admin_token)
         counted = 0
         while not status["done"] and (self.trials is None or counted < self.trials):
             index = status["next"]
             trial = self._call("GET", f"/api/participants/{self.token}/trials/{index}")["trial"]
-            timing = self.timing[str(trial["stimulus"])]
-            press = frame_at_or_after(self.b.target(timing, trial["training"]), self.fps)
-            body = {"press_time": press, "chosen": self.b.choose(timing["action"], status["actions"]),
+            target = self.b.target(plan[index], trial["training"])
+            press = None if target is None else frame_at_or_after(target, self.fps)
+            body = {"press_time": press, "chosen": self.b.choose(plan[index]["action"],
+                                                                 status["actions"]),
                     "client": {"simulated": "http"}}
             if self.pace:
                 time.sleep(self.pace)
@@ -151,9 +155,11 @@ class BrowserParticipant:
     reload the page after that many answers (a closed tab, reopened); ``on_answer(n)`` is
     called after the n-th answer (a test restarts the server there)."""
 
-    def __init__(self, url: str, timing: dict, behaviour: Behaviour, trials: int | None = None,
-                 reload_after: int | None = None, on_answer=None, executable: str = CHROMIUM):
-        self.url, self.timing, self.b, self.trials = url.rstrip("/") + "/", timing, behaviour, trials
+    def __init__(self, url: str, admin_token: str, behaviour: Behaviour,
+                 trials: int | None = None, reload_after: int | None = None, on_answer=None,
+                 executable: str = CHROMIUM):
+        self.url, self.admin_token, self.b = url.rstrip("/") + "/", admin_token, behaviour
+        self.trials = trials
         self.reload_after, self.on_answer, self.executable = reload_after, on_answer, executable
         self.answered: list[dict] = []
         self.pressed: list[dict] = []   # per press: the aim and what the page measured
@@ -186,6 +192,9 @@ class BrowserParticipant:
             page.select_option("select[name=age_range]", "25-34")
             page.select_option("select[name=handedness]", "right")
             page.click("#agree")
+        self._wait_phase(page, "ready", "done")
+        token = page.evaluate("window.esecState.token")
+        plan = admin_get(self.url, f"/api/admin/participants/{token}/plan", self.admin_token)
         counted = 0
         while True:
             if self._wait_phase(page, "ready", "done") == "done":
@@ -194,15 +203,16 @@ class BrowserParticipant:
                 return
             trial = page.evaluate("window.esecState.trial")
             actions = page.evaluate("window.esecState.status.actions")
-            timing = self.timing[str(trial["stimulus"])]
+            timing = plan[trial["index"]]
             target = self.b.target(timing, trial["training"])
             page.keyboard.press("Space")                        # start the scene
             self._wait_phase(page, "playing", "asking")
-            # press when the page shows the first frame at or after the target
+            # press when the page shows the first frame at or after the target (none: the
+            # scene plays to its end)
             page.wait_for_function(
                 "(t) => window.esecState.phase !== 'playing' || "
-                f"window.esecState.player.time >= t - {SAME_FRAME}", arg=target, polling="raf",
-                timeout=(timing["tot"] + timing["t0"] + 30) * 1000)
+                f"(t !== null && window.esecState.player.time >= t - {SAME_FRAME})",
+                arg=target, polling="raf", timeout=(timing["duration"] + 30) * 1000)
             if page.evaluate("window.esecState.phase") == "playing":
                 page.keyboard.press("Space")
             self._wait_phase(page, "asking")

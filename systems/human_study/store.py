@@ -36,6 +36,8 @@ CREATE TABLE IF NOT EXISTS answers (
     stimulus_id INTEGER NOT NULL REFERENCES stimuli (id), training INTEGER NOT NULL,
     action TEXT NOT NULL, variant INTEGER NOT NULL, press_time REAL, chosen TEXT NOT NULL,
     client TEXT NOT NULL, received REAL NOT NULL, PRIMARY KEY (token, trial_index));
+CREATE TABLE IF NOT EXISTS servings (
+    token TEXT NOT NULL, trial_index INTEGER NOT NULL, served REAL NOT NULL);
 """
 
 
@@ -180,10 +182,21 @@ class ExperimentStore:
             db.execute("INSERT INTO answers VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                        (token, index, stimulus["id"], int(training), stimulus["action"],
                         stimulus["variant"], press_time, chosen,
-                        json.dumps(client, sort_keys=True), time.time()))
+                        json.dumps(client, sort_keys=True, allow_nan=False), time.time()))
             return True, answered + 1
 
+    def record_serving(self, token: str, index: int) -> None:
+        """Trial ``index`` was sent to ``token``'s browser (again, after a reload): an
+        answer after a second serving comes from a participant who saw the start before."""
+        with self._connect(write=True) as db:
+            db.execute("INSERT INTO servings VALUES (?, ?, ?)", (token, index, time.time()))
+
     # ------------------------------------------------------------------ reading
+    def counts(self) -> dict:
+        with self._connect() as db:
+            return {"participants": db.execute("SELECT COUNT(*) FROM participants").fetchone()[0],
+                    "answers": db.execute("SELECT COUNT(*) FROM answers").fetchone()[0]}
+
     def config(self) -> dict | None:
         with self._connect() as db:
             row = db.execute("SELECT value FROM meta WHERE key='config'").fetchone()
@@ -206,8 +219,11 @@ class ExperimentStore:
         with self._connect() as db:
             rows = db.execute("SELECT a.token, p.number, a.trial_index, a.stimulus_id, "
                               "a.training, a.action, a.variant, a.press_time, a.chosen, "
-                              "a.client, a.received FROM answers a JOIN participants p "
-                              "USING (token) ORDER BY p.number, a.trial_index").fetchall()
+                              "a.client, a.received, (SELECT COUNT(*) FROM servings s WHERE "
+                              "s.token = a.token AND s.trial_index = a.trial_index) "
+                              "FROM answers a JOIN participants p USING (token) "
+                              "ORDER BY p.number, a.trial_index").fetchall()
         return [{"token": r[0], "participant": r[1], "trial_index": r[2], "stimulus_id": r[3],
                  "training": bool(r[4]), "action": r[5], "variant": r[6], "press_time": r[7],
-                 "chosen": r[8], "client": json.loads(r[9]), "received": r[10]} for r in rows]
+                 "chosen": r[8], "client": json.loads(r[9]), "received": r[10],
+                 "served": r[11]} for r in rows]

@@ -6,9 +6,10 @@
     GET  /api/participants/TOKEN                  where they are: next trial, total, done
     GET  /api/participants/TOKEN/trials/K         trial K (only the next one) and its stimulus
     POST /api/participants/TOKEN/trials/K/answer  {press_time, chosen, client} -> next
-    GET  /api/admin/export                        every participant and answer   } with
-    GET  /api/admin/esec                          each stimulus's ESEC timing    } the admin
-                                                  (for simulated participants)   } token
+    GET  /api/admin/status                        how many participants, answers } with
+    GET  /api/admin/export                        every participant and answer  } the
+    GET  /api/admin/participants/TOKEN/plan       their trials' ESEC timing     } admin
+                                                  (for simulated participants)  } token
 
 Every error is a 4xx (5xx for a fault of ours) with a one-line JSON body ``{"error":
 "..."}``, never a traceback. The admin token is made at start-up and printed by
@@ -37,13 +38,13 @@ log = logging.getLogger("esec")
 
 
 class Join(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     age_range: str | None = Field(default=None, max_length=16)
     handedness: str | None = Field(default=None, max_length=16)
 
 
 class Answer(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     press_time: float | None = Field(description="s on the stimulus's clock; null: no press")
     chosen: str = Field(max_length=40)
     # the browser's own clock (ms since the epoch) at the trial's moments, and the like
@@ -85,6 +86,8 @@ def create_app(experiment: Experiment, admin_token: str | None = None) -> FastAP
     @app.middleware("http")
     async def limits(request: Request, call_next):
         length = request.headers.get("content-length")
+        if request.method in ("POST", "PUT", "PATCH") and length is None:
+            return _error(411, "a request body needs its Content-Length")
         if length is not None and (not length.isdigit() or int(length) > MAX_BODY):
             return _error(413, f"request body over {MAX_BODY} bytes")
         response = await call_next(request)
@@ -135,6 +138,11 @@ def create_app(experiment: Experiment, admin_token: str | None = None) -> FastAP
     def answer(token: str, index: int, body: Answer):
         return rules(experiment.answer, token, index, body.press_time, body.chosen, body.client)
 
+    @app.get("/api/admin/status")
+    def admin_status(request: Request):
+        admin(request)
+        return {"config": experiment.config, **experiment.store.counts()}
+
     @app.get("/api/admin/export")
     def export(request: Request):
         admin(request)
@@ -142,9 +150,9 @@ def create_app(experiment: Experiment, admin_token: str | None = None) -> FastAP
         return {"config": store.config(), "participants": store.participants(),
                 "answers": store.answers()}
 
-    @app.get("/api/admin/esec")
-    def esec(request: Request):
+    @app.get("/api/admin/participants/{token}/plan")
+    def plan(token: str, request: Request):
         admin(request)
-        return experiment.esec_timing()
+        return rules(experiment.esec_plan, token)
 
     return app

@@ -58,9 +58,9 @@ class ExperimentServer:
                     raise RuntimeError("the server did not come up: " + self.proc.stderr.read())
                 time.sleep(0.1)
 
-    def stop(self) -> str:
-        """Stop it as Ctrl-C would; its stderr."""
-        self.proc.send_signal(2)
+    def stop(self, crash: bool = False) -> str:
+        """Stop it as Ctrl-C would (``crash``: kill it, as a power cut would); its stderr."""
+        self.proc.send_signal(9 if crash else 2)
         try:
             _, err = self.proc.communicate(timeout=20)
         except subprocess.TimeoutExpired:
@@ -68,9 +68,10 @@ class ExperimentServer:
             _, err = self.proc.communicate()
         return err
 
-    def restarted(self) -> "ExperimentServer":
-        """Stopped, and a new one started as it was (the same file, stimuli and port)."""
-        self.stop()
+    def restarted(self, crash: bool = False) -> "ExperimentServer":
+        """Stopped (or killed), and a new one started as it was (the same file, stimuli
+        and port)."""
+        self.stop(crash)
         again = ExperimentServer.__new__(ExperimentServer)
         again.args, again.proc = list(self.args), None
         return again.start()

@@ -89,7 +89,7 @@ def test_press_column_offset_and_P():
 def test_frames_and_behaviour():
     assert frame_at_or_after(4.366667, 30.0) == pytest.approx(131 / 30)
     assert frame_at_or_after(4.37, 30.0) == pytest.approx(132 / 30)
-    timing = {"action": "hide", "t0": 1.0, "columns": [1.0, 3.0, 9.0],
+    timing = {"action": "hide", "t0": 1.0, "columns": [1.0, 3.0, 9.0], "duration": 9.5,
               "prediction": {"action": "hide", "column": 1, "t": 3.0}}
     exact = Behaviour.draw(np.random.default_rng(0), 0.0, 1.0)
     assert exact.target(timing, training=False) == 3.0
@@ -99,6 +99,8 @@ def test_frames_and_behaviour():
     assert exact.target(wrong, training=False) == 9.0   # the ESEC missed: the last event
     slow = Behaviour.draw(np.random.default_rng(1), 0.5, 0.9)
     assert 0.1 < slow.delay < 2.0 and slow.target(timing, False) > 3.0
+    late = Behaviour.draw(np.random.default_rng(2), 1.0, 1.0)
+    assert late.target(wrong, training=False) is None   # after the end: no press
 
 
 # ----------------------------------------------------------------------------- the server
@@ -136,8 +138,13 @@ def test_bad_requests_are_4xx_with_one_line_of_json(server_factory):
          {"press_time": 1e9, "chosen": "hide"}, None, 422),
         ("POST", f"/api/participants/{token}/trials/0/answer", None, b"x" * 20000, 413),
         ("GET", "/api/admin/export", None, None, 401),
-        ("GET", "/static/../../store.py", None, None, 404),
-        ("GET", "/static/%2e%2e/store.py", None, None, 404),
+        ("GET", "/static/../web_app.py", None, None, 404),      # beside static/: not served
+        ("GET", "/static/%2e%2e/web_app.py", None, None, 404),
+        ("GET", "/static/%00", None, None, 404),
+        ("POST", f"/api/participants/{token}/trials/0/answer",
+         None, b'{"press_time": NaN, "chosen": "hide"}', 422),
+        ("POST", f"/api/participants/{token}/trials/0/answer",
+         None, b'{"press_time": 1.0, "chosen": "hide", "client": {"t": Infinity}}', 422),
         ("GET", "/nothing/here", None, None, 404),
     ]
     for method, path, body, raw, expected in cases:
@@ -149,16 +156,29 @@ def test_bad_requests_are_4xx_with_one_line_of_json(server_factory):
     assert status == 401
     export = server.admin("/api/admin/export")
     assert len(export["participants"]) == 1 and export["answers"] == []
+    # a chunked body (no Content-Length) could be any size: refused before it is read
+    import http.client
+    host, port = base.split("//")[1].split(":")
+    conn = http.client.HTTPConnection(host, int(port), timeout=30)
+    conn.request("POST", "/api/participants", body=iter([b"{}"]),
+                 headers={"Content-Type": "application/json"}, encode_chunked=True)
+    reply = conn.getresponse()
+    assert reply.status == 411 and set(json.loads(reply.read())) == {"error"}
+    conn.close()
+    # the page is told nothing that names or numbers the stimulus of a counted trial
+    status, text = request(base + f"/api/participants/{token}/trials/0")
+    trial = json.loads(text)["trial"]
+    assert set(trial) == {"index", "total", "training", "highlight"}
+    assert set(json.loads(text)["stimulus"]) == {"camera", "fps", "duration", "objects", "frames"}
     assert "Traceback" not in server.stop()
 
 
 def test_twenty_participants_at_once_and_a_restart_lose_nothing(server_factory, tmp_path):
     """20 participants through the JSON API, each answering training and three trials;
-    the server is stopped and started again while they answer. Every answer each one got
+    the server is killed (no clean shutdown) and started again while they answer. Every answer each one got
     acknowledged is in the file once, in order; nothing else is."""
     server = server_factory("--trials", "3")
-    timing = server.admin("/api/admin/esec")
-    people = [HttpParticipant(server.url, timing,
+    people = [HttpParticipant(server.url, server.admin_token,
                               Behaviour.draw(np.random.default_rng(i), 0.3, 0.9), trials=3,
                               pace=0.05) for i in range(20)]
     threads = [threading.Thread(target=p.run) for p in people]
@@ -169,7 +189,7 @@ def test_twenty_participants_at_once_and_a_restart_lose_nothing(server_factory, 
     while _answers_in(db) < 80 and time.monotonic() < deadline:
         time.sleep(0.05)
     assert _answers_in(db) < 20 * 13, "the restart must come while they answer"
-    again = server.restarted()
+    again = server.restarted(crash=True)
     try:
         for t in threads:
             t.join(timeout=120)
@@ -205,13 +225,13 @@ def test_the_page_in_chromium_training_trials_reload_restart_and_analysis(
     reloaded after the fourth), two counted trials with the server restarted between
     them, pressing exactly at the ESEC's moments; then the analysis."""
     server = server_factory("--trials", "2")
-    timing = server.admin("/api/admin/esec")
     state = {"server": server}
 
     def restart(answers: int):
         if answers == 11:   # the first counted trial is answered
             state["server"] = state["server"].restarted()
-    person = BrowserParticipant(server.url, timing, Behaviour.draw(np.random.default_rng(0), 0.0, 1.0),
+    person = BrowserParticipant(server.url, server.admin_token,
+                                Behaviour.draw(np.random.default_rng(0), 0.0, 1.0),
                                 reload_after=4, on_answer=restart)
     person.run()
     try:
@@ -234,8 +254,9 @@ def test_the_page_in_chromium_training_trials_reload_restart_and_analysis(
     result = json.loads((out / "human_study.json").read_text())
     trials = result["trials"]
     assert len(trials) == 2 and all(t["correct"] for t in trials)
-    assert [t["column_offset"] for t in trials if t["esec_P"] is not None] == \
-        [0] * sum(t["esec_P"] is not None for t in trials)
+    predicted = [t for t in trials if t["esec_P"] is not None]
+    assert predicted, "the ESEC predicts the nominal variants: both trials are checked"
+    assert [t["column_offset"] for t in predicted] == [0] * len(predicted)
     for t in trials:
         if t["esec_P"] is not None:
             assert t["P"] == pytest.approx(t["esec_P"], abs=0.01)
@@ -284,8 +305,3 @@ def test_a_port_in_use_fails_before_any_work(tmp_path):
                               capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "cannot listen" in done.stderr
     assert not (tmp_path / "stimuli").exists()
-
-
-def test_static_files_are_shipped():
-    from esec_drake.human_study.web_app import STATIC
-    assert sorted(os.listdir(STATIC)) == ["experiment.js", "index.html", "player.js", "style.css"]

@@ -90,6 +90,14 @@ function consent() {
 }
 
 async function next() {
+  try {
+    await showNext();
+  } catch (err) {   // the server refused (another tab moved on, a bad token): say so
+    say(`${err.message}. Reload the page to continue.`);
+  }
+}
+
+async function showNext() {
   const st = state.status;
   if (st.done) {
     state.phase = "done";
@@ -165,7 +173,14 @@ async function choose(action) {
   try {
     const r = await persist("POST", path, body);
     state.status = {...state.status, next: r.next, done: r.done};
-  } catch (err) {   // 409: answered already (another tab): continue where the server is
+  } catch (err) {
+    if (err.status !== 409) {   // refused: say why, and let the participant try again
+      say(err.message);
+      state.phase = "asking";
+      for (const b of document.querySelectorAll("#choices button")) b.disabled = false;
+      return;
+    }
+    // answered already (in another tab): continue where the server is
     state.status = await persist("GET", `/api/participants/${encodeURIComponent(state.token)}`);
   }
   next();

@@ -45,7 +45,8 @@ class Player {
     this.onEnd = null;
   }
 
-  get time() { return this.frame < 0 ? 0 : this.frame / this.s.fps; }
+  // the stimulus's clock: the time of the frame on the screen (-Infinity before frame 0)
+  get time() { return this.frame < 0 ? -Infinity : this.frame / this.s.fps; }
 
   toCamera(w) {           // c = R_WC^T (w - p_WC)
     const d = [w[0] - this.p[0], w[1] - this.p[1], w[2] - this.p[2]];
@@ -119,16 +120,15 @@ class Player {
     const step = (ts) => {
       if (!this.playing) return;
       if (this.start === null) this.start = ts;
-      const last = this.s.frames.length - 1;
-      const k = Math.min(last, Math.floor((ts - this.start) * this.s.fps / 1000 + 1e-6));
-      if (k !== this.frame) {
-        this.draw(k);
-        this.frame = k;
-      }
-      if (k === last) {       // the last frame was shown: the scene has ended
+      const k = Math.floor((ts - this.start) * this.s.fps / 1000 + 1e-6);
+      if (k >= this.s.frames.length) {   // the last frame has been on the screen its time
         this.stop();
         if (this.onEnd) this.onEnd();
         return;
+      }
+      if (k !== this.frame) {
+        this.draw(k);
+        this.frame = k;
       }
       requestAnimationFrame(step);
     };
@@ -144,7 +144,7 @@ class Player {
   // Returns the press on the stimulus's clock: the frame on the screen, and the time
   // of the event itself since frame 0 (ms, the same performance clock).
   press(event) {
-    if (!this.playing) return null;
+    if (!this.playing || this.frame < 0) return null;   // nothing shown yet: not a press
     this.stop();
     return {press_time: this.frame / this.s.fps, frame: this.frame,
             elapsed_ms: event.timeStamp - this.start};
