@@ -137,10 +137,16 @@ def _pyplot():
     return pyplot()
 
 
+def _save(fig, path: str, **savefig_args) -> str:
+    from esec_drake.output_files import save_figure
+    save_figure(fig, path, dpi=120, **savefig_args)
+    _pyplot().close(fig)
+    return path
+
+
 def figure2a(records, action: str | None, path: str) -> str:
     """P per trial of ``action`` (default: the one with the most correct presses) for up
     to five participants."""
-    from esec_drake.output_files import save_figure
     plt = _pyplot()
     if action is None:
         counts = {}
@@ -160,13 +166,10 @@ def figure2a(records, action: str | None, path: str) -> str:
     ax.set(xlabel=f"trial of {action.replace('_', ' ')}", ylabel="P (%)",
            title=f"Figure 2A: predictive power per trial, {action.replace('_', ' ')}")
     ax.legend(fontsize="small")
-    save_figure(fig, path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path, bbox_inches="tight")
 
 
 def figure2b(summary, path: str) -> str:
-    from esec_drake.output_files import save_figure
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(5.0, 4.0))
     parts = summary["participants"]
@@ -177,13 +180,10 @@ def figure2b(summary, path: str) -> str:
         ax.annotate(number, (x, y), fontsize="x-small", xytext=(3, 3), textcoords="offset points")
     ax.set(xlabel="recognition errors", ylabel="mean P (%)",
            title="Figure 2B: each participant's P and errors")
-    save_figure(fig, path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path, bbox_inches="tight")
 
 
 def figure2c(records, path: str) -> str:
-    from esec_drake.output_files import save_figure
     plt = _pyplot()
     by_trial: dict[int, list] = {}
     for r in records:
@@ -194,13 +194,10 @@ def figure2c(records, path: str) -> str:
     ax.plot(trials, [m if m is not None else float("nan") for m in means], ".-")
     ax.set(xlabel="trial (in the order each participant saw them)", ylabel="mean P (%)",
            title="Figure 2C: learning, mean P over participants per trial")
-    save_figure(fig, path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path, bbox_inches="tight")
 
 
 def figure3a(records, summary, path: str) -> str:
-    from esec_drake.output_files import save_figure
     plt = _pyplot()
     actions = [a for a, s in summary["actions"].items() if s["trials"]]
     fig, ax = plt.subplots(figsize=(8.0, 4.0))
@@ -216,13 +213,10 @@ def figure3a(records, summary, path: str) -> str:
     ax.set_xticks(range(len(actions)), [a.replace("_", " ") for a in actions], rotation=30)
     ax.set(ylabel="P (%)", title="Figure 3A: predictive power, ESEC and people")
     ax.legend(fontsize="small")
-    save_figure(fig, path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path, bbox_inches="tight")
 
 
 def figure3b(summary, path: str) -> str:
-    from esec_drake.output_files import save_figure
     plt = _pyplot()
     actions = [a for a, s in summary["actions"].items() if s["trials"]]
     cols = 5
@@ -240,9 +234,7 @@ def figure3b(summary, path: str) -> str:
         ax.set_xlabel("press column - ESEC's", fontsize="x-small")
     fig.suptitle("Figure 3B: the column people pressed in, relative to the ESEC's prediction")
     fig.tight_layout()
-    save_figure(fig, path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def write_figures(records, summary, out: str, action: str | None = None) -> list[str]:
