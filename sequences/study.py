@@ -2,11 +2,18 @@
 
     esec study [--variants 30] [--train 100] [--seed S]
                [--perception camera|oracle] [--noise-mm SIGMA] [--dropout F]
-               [--actions a,b,...] [--jobs 2] [--out DIR]
+               [--actions a,b,...] [--jobs 2 | --scheduler local[:N]|ADDRESS] [--out DIR]
                [--library PATH] [--build-library] [--alignment warped|columns]
                [--ratio R] [--sweep] [--shifted]
 
 (also ``python -m sequences.study``).
+
+Simulations run in a pool of ``--jobs`` processes on this machine, or with
+``--scheduler`` as Dask tasks: ``local:N`` starts a LocalCluster of N workers here, an
+address (``tcp://host:8786``) uses a running scheduler and its workers on other machines
+(docs/cluster.md). The results are the same either way; this process writes the chain
+cache and the results, so workers need the package but no shared folder. A scheduler
+that cannot be reached: exit status 2 and one line, before anything is simulated.
 
 Every action of ``esec_drake.block_world.actions.ACTIONS`` (or the ``--actions`` given) is
 simulated in ``--variants`` evaluation variants, ids ``seed * 100000 + 0 .. N-1``, and
@@ -124,6 +131,10 @@ def parser() -> CommandParser:
     p.add_argument("--actions", help="comma-separated actions, each one of "
                    f"{', '.join(available_actions())} (default: all)")
     p.add_argument("--jobs", type=int, default=2, help="simulation processes, 1..64 (default 2)")
+    p.add_argument("--scheduler", metavar="local[:N]|ADDRESS",
+                   help="run the simulations on Dask: local:N starts N worker processes "
+                        "here (local: one per core), ADDRESS (tcp://host:8786) connects to "
+                        "a running scheduler; instead of --jobs' pool")
     p.add_argument("--out", default=os.path.join("out", "study"), metavar="DIR",
                    help="the folder of results.json, the plots and the chain cache "
                    "(default out/study)")
@@ -183,6 +194,12 @@ def check_args(args) -> list[str]:
     if args.shifted and (args.sweep or args.build_library):
         raise BadInput("--shifted builds its own libraries and runs one perception: "
                        "not with --sweep or --build-library")
+    if args.scheduler is not None:
+        from esec_drake.study.cluster import SchedulerError, parse_scheduler
+        try:
+            parse_scheduler(args.scheduler)
+        except SchedulerError as e:
+            raise BadInput(f"--scheduler: {e}") from None
     out_folder(args.out)
     if args.jobs > MAX_JOBS:
         raise BadInput(f"--jobs must be in 1..{MAX_JOBS}, got {args.jobs}")
@@ -266,12 +283,16 @@ def _config(args, actions, libraries, perception, sigma_mm, dropout) -> dict:
             "library_classes": list(libraries["esec"].classes)}
 
 
+def score(chains, variants, actions, libraries):
+    """The trials of ``chains`` against the libraries, and their summary."""
+    trials = evaluate(chains, variants, libraries)
+    return trials, summarise(trials, actions, {m: libraries[m].classes for m in MODES})
+
+
 def run_study(source, args, actions, libraries, perception, sigma_mm, dropout, label=""):
     variants = eval_variants(args.seed, args.variants)
     chains = source.chains(actions, variants, perception, sigma_mm, dropout, label)
-    trials = evaluate(chains, variants, libraries)
-    classes = {m: libraries[m].classes for m in MODES}
-    return trials, summarise(trials, actions, classes)
+    return score(chains, variants, actions, libraries)
 
 
 def run(args) -> dict:
@@ -279,7 +300,7 @@ def run(args) -> dict:
     if args.shifted:
         return run_shifted(args, actions)
     started = time.perf_counter()
-    with ChainSource(args.out, args.jobs) as source:
+    with chain_source(args, args.out) as source:
         libraries = get_libraries(source, args, actions)
         if args.sweep:
             return run_sweep(source, args, actions, libraries, started)
@@ -305,12 +326,25 @@ def run(args) -> dict:
     return results
 
 
+def chain_source(args, out: str, **overrides) -> ChainSource:
+    """The study's ChainSource: the pool of --jobs, or --scheduler's Dask cluster (a
+    scheduler that cannot be reached is bad input: found before any simulation)."""
+    from esec_drake.study.cluster import SchedulerError
+    try:
+        return ChainSource(out, args.jobs, args.scheduler, **overrides)
+    except SchedulerError as e:
+        raise BadInput(f"--scheduler: {e}") from None
+
+
 def run_sweep(source, args, actions, libraries, started) -> dict:
+    """Every level of the sweep as one computation (one progress bar for its whole
+    grid), then each level evaluated."""
+    variants = eval_variants(args.seed, args.variants)
+    grids = source.chains_many([(actions, variants, "camera", sigma_mm, dropout)
+                                for sigma_mm, dropout in SWEEP], label="camera sweep")
     levels = []
-    for sigma_mm, dropout in SWEEP:
-        label = f"camera sigma {sigma_mm:g} mm" + (f" dropout {dropout:g}" if dropout else "")
-        trials, summary = run_study(source, args, actions, libraries, "camera", sigma_mm,
-                                    dropout, label)
+    for (sigma_mm, dropout), chains in zip(SWEEP, grids):
+        trials, summary = score(chains, variants, actions, libraries)
         levels.append({"sigma_mm": sigma_mm, "dropout": dropout,
                        "overall": summary["overall"], "per_action": summary["per_action"],
                        "confusion": summary["confusion"], "trials": trials})
@@ -330,13 +364,13 @@ def run_shifted(args, actions) -> dict:
     started = time.perf_counter()
     args.library = os.path.join(args.out, "library_train", "block_world.json")
     regimes, logs = {}, []
-    with ChainSource(os.path.join(args.out, "train"), args.jobs, timing="train") as source:
+    with chain_source(args, os.path.join(args.out, "train"), timing="train") as source:
         libraries = build_libraries(source, args, actions)
         regimes["in range (train)"] = run_study(source, args, actions, libraries,
                                                 args.perception, args.noise_mm, args.dropout,
                                                 "evaluation, train timing")
         logs += source.log
-    with ChainSource(os.path.join(args.out, "shifted"), args.jobs, timing="shifted") as source:
+    with chain_source(args, os.path.join(args.out, "shifted"), timing="shifted") as source:
         regimes["shifted"] = run_study(source, args, actions, libraries, args.perception,
                                        args.noise_mm, args.dropout, "evaluation, shifted timing")
         logs += source.log

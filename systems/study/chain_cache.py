@@ -36,6 +36,7 @@ import os
 import sys
 import time
 import traceback
+import zlib
 
 from esec_drake.study.progress import Progress, quiet
 from esec_drake.study.variants import noise_seed
@@ -190,16 +191,30 @@ def _worker_init():
     import esec_drake.diagrams.block_world  # noqa: F401  (Drake and the scene once per worker)
 
 
+def _task_key(task) -> str:
+    """A task's name on a Dask scheduler: the trial and a digest of its key."""
+    action, variant, perception, sigma_mm, dropout, _, key = task
+    digest = zlib.crc32(json.dumps(key, sort_keys=True).encode())
+    return f"esec-chain-{action}-{variant}-{perception}-s{sigma_mm:g}-d{dropout:g}-{digest:08x}"
+
+
 class ChainSource:
-    """Simulates chains (in a worker pool when jobs > 1) and caches them as esec/1 files.
+    """Simulates chains (in a worker pool when jobs > 1, or on a Dask cluster) and caches
+    them as esec/1 files.
 
-    ``overrides`` replace fields of every chain's scenario (e.g. ``relations=``); they are
-    part of each chain's key."""
+    ``scheduler`` (``local[:N]`` or a scheduler's address, ``esec_drake.study.cluster``)
+    runs each simulation as a Dask task instead of in the pool; it is reached when the
+    source is made (``SchedulerError`` if it cannot be). ``overrides`` replace fields of
+    every chain's scenario (e.g. ``relations=``); they are part of each chain's key."""
 
-    def __init__(self, out: str, jobs: int, **overrides):
+    def __init__(self, out: str, jobs: int, scheduler: str | None = None, **overrides):
         self.out, self.jobs, self.overrides, self._pool = out, jobs, overrides, None
         # per call of chains(): folder, chains, cached, simulated, stale, unreadable, seconds
         self.log = []
+        self._dask = None
+        if scheduler is not None:
+            from esec_drake.study.cluster import DaskRunner
+            self._dask = DaskRunner(scheduler)
 
     def __enter__(self):
         return self
@@ -212,6 +227,9 @@ class ChainSource:
                 self._pool.terminate()
             self._pool.join()
             self._pool = None
+        if self._dask is not None:
+            self._dask.close()
+            self._dask = None
 
     def scenario(self, action: str, variant: int, perception: str, sigma_mm: float = 0.0,
                  dropout: float = 0.0):
@@ -223,6 +241,8 @@ class ChainSource:
         return library_key(chain_key(self.scenario("hide", 0, "oracle")))
 
     def _map(self, tasks):
+        if self._dask is not None:
+            return self._dask.map(_simulate_task, tasks, _task_key)
         if self.jobs == 1 or len(tasks) == 1:
             return map(_simulate_task, tasks)
         if self._pool is None:
@@ -234,46 +254,73 @@ class ChainSource:
     def chains(self, actions, variants, perception: str, sigma_mm: float = 0.0,
                dropout: float = 0.0, label: str = "") -> dict:
         """{action: [Esec per variant, in order]}, simulating what is not cached."""
+        return self.chains_many([(actions, variants, perception, sigma_mm, dropout)], label)[0]
+
+    def chains_many(self, requests, label: str = "") -> list[dict]:
+        """``chains`` of several (actions, variants, perception, sigma_mm, dropout) at
+        once (a sweep's levels): one computation, one progress bar for all of them."""
         from esec_drake.event_chain.port_types import Esec
         from esec_drake.output_files import write_json
-        folder = chain_folder(self.out, perception, sigma_mm, dropout)
-        found, tasks, counts = {}, [], {OTHER_INPUTS: 0, UNREADABLE: 0, MISSING: 0}
-        for action in actions:
-            for variant in variants:
-                key = chain_key(self.scenario(action, variant, perception, sigma_mm, dropout))
-                esec, status = chain_status(chain_file(folder, action, variant), key)
-                if esec is not None:
-                    found[(action, variant)] = esec
-                    continue
-                counts[status] += 1
-                tasks.append((action, variant, perception, sigma_mm, dropout, self.overrides, key))
-        total = len(actions) * len(variants)
-        label = label or os.path.basename(folder)
-        stale, unreadable = counts[OTHER_INPUTS], counts[UNREADABLE]
-        why = ([f"{stale} made from other inputs"] if stale else []) + \
-              ([f"{unreadable} unreadable"] if unreadable else [])
-        note = f" (re-simulating {', '.join(why)})" if why else ""
-        if not quiet():
-            print(f"{label}: {total} chains, {len(found)} cached in {folder}, "
-                  f"{len(tasks)} to simulate{note}", file=sys.stderr)
+        found, tasks, files, logs = {}, [], {}, []
+        for actions, variants, perception, sigma_mm, dropout in requests:
+            folder = chain_folder(self.out, perception, sigma_mm, dropout)
+            counts = {CACHED: 0, OTHER_INPUTS: 0, UNREADABLE: 0, MISSING: 0}
+            for action in actions:
+                for variant in variants:
+                    trial = (action, variant, perception, sigma_mm, dropout)
+                    key = chain_key(self.scenario(action, variant, perception, sigma_mm, dropout))
+                    files[trial] = chain_file(folder, action, variant)
+                    esec, status = chain_status(files[trial], key)
+                    counts[status] += 1
+                    if esec is not None:
+                        found[trial] = esec
+                    else:
+                        tasks.append((action, variant, perception, sigma_mm, dropout,
+                                      self.overrides, key))
+            total = len(actions) * len(variants)
+            stale, unreadable = counts[OTHER_INPUTS], counts[UNREADABLE]
+            why = ([f"{stale} made from other inputs"] if stale else []) + \
+                  ([f"{unreadable} unreadable"] if unreadable else [])
+            note = f" (re-simulating {', '.join(why)})" if why else ""
+            name = label or os.path.basename(folder)
+            if label and len(requests) > 1:
+                name = f"{label}, {os.path.basename(folder)}"
+            if not quiet():
+                print(f"{name}: {total} chains, "
+                      f"{counts[CACHED]} cached in {folder}, {total - counts[CACHED]} to "
+                      f"simulate{note}", file=sys.stderr)
+            logs.append({"folder": folder, "chains": total, "cached": counts[CACHED],
+                         "simulated": total - counts[CACHED], "stale": stale,
+                         "unreadable": unreadable})
         start = time.perf_counter()
         if tasks:
-            bar = Progress(label, len(tasks))
+            bar = Progress(label or name, len(tasks))   # (one request without a label: its folder)
             try:
                 for task, data, error in self._map(tasks):
-                    action, variant, key = task[0], task[1], task[-1]
+                    trial = task[:5]
                     if error is not None:
                         bar.close()
                         sys.stderr.write(error[1])
-                        raise StudyFailed(f"simulating {action} variant {variant} "
-                                          f"({perception}): {error[0]}")
-                    write_json(chain_file(folder, action, variant), {**data, "cache_key": key})
-                    found[(action, variant)] = Esec.from_json(data)
+                        raise StudyFailed(f"simulating {trial[0]} variant {trial[1]} "
+                                          f"({trial[2]}): {error[0]}")
+                    if trial in found:   # (a task run twice still counts once)
+                        continue
+                    write_json(files[trial], {**data, "cache_key": task[-1]})
+                    found[trial] = Esec.from_json(data)
                     bar.step()
             finally:
                 bar.close()
-        self.log.append({"folder": folder, "chains": total, "cached": total - len(tasks),
-                         "simulated": len(tasks), "stale": stale, "unreadable": unreadable,
-                         "chain_format": CHAIN_FORMAT_VERSION, "drake": drake_version(),
-                         "seconds": round(time.perf_counter() - start, 2)})
-        return {a: [found[(a, v)] for v in variants] for a in actions}
+        seconds = round(time.perf_counter() - start, 2)
+        for log in logs:
+            self.log.append({**log, "chain_format": CHAIN_FORMAT_VERSION,
+                             "drake": drake_version(), "seconds": seconds,
+                             "runner": self.runner()})
+        return [{a: [found[(a, v, perception, sigma_mm, dropout)] for v in variants]
+                 for a in actions}
+                for actions, variants, perception, sigma_mm, dropout in requests]
+
+    def runner(self) -> str:
+        """Where the simulations ran: "pool:N", "local:N" or the scheduler's address."""
+        if self._dask is not None:
+            return self._dask.spec
+        return f"pool:{self.jobs}"
