@@ -23,6 +23,13 @@
     median wall seconds of each and their ratio (target: this code within 1.5x of the
     baseline's). REV is extracted with ``git archive`` (``esec_drake.cli.revision``).
 
+(i) Only with ``--cluster``, and then alone: the 300-trial oracle study from an empty
+    chain cache in the process pool (``--jobs 2``, ``--jobs 1``) and on Dask LocalClusters
+    of 2 and 1 workers (``--scheduler local:2``, ``local:1``), alternately, ``--repeats``
+    times each: the median wall seconds and those of the simulation phase (results.json),
+    local:2 against the pool (target <= 1.1), and the speed-ups of 2 workers over 1, of
+    Dask (target >= 1.8) and of the pool beside it (what this machine's two cores give).
+
 (h) Only with ``--human-study``, and then alone: the human experiment's page in headless
     Chromium against a server of the full pool (300 + 10 stimuli, made into
     out/human_study/stimuli if missing: minutes, once): from opening the address to the
@@ -159,6 +166,37 @@ def bench_study(baseline: str, repeats: int) -> dict:
     return {label: statistics.median(runs) for label, runs in seconds.items()}
 
 
+def bench_cluster(repeats: int) -> dict:
+    """Median seconds of the 300-trial oracle study (wall, and its simulation phase from
+    results.json) in the pool of 2 and of 1 and on Dask LocalClusters of 2 and 1 workers,
+    run alternately, each in a fresh process and an empty output folder."""
+    import json
+    import os
+    import subprocess
+    import tempfile
+    runs = {"pool (--jobs 2)": ["--jobs", "2"], "local:2": ["--scheduler", "local:2"],
+            "pool (--jobs 1)": ["--jobs", "1"], "local:1": ["--scheduler", "local:1"]}
+    wall = {label: [] for label in runs}
+    simulating = {label: [] for label in runs}
+    command = [sys.executable, "-m", "esec_drake.cli.study", "--perception", "oracle"]
+    with tempfile.TemporaryDirectory(prefix="esec_bench_") as tmp:
+        for k in range(repeats):
+            for label, options in runs.items():
+                out = os.path.join(tmp, f"{k}-{'-'.join(options).strip('-')}")
+                print(f"(i) study {k + 1}/{repeats}, {label} ...", flush=True)
+                start = time.perf_counter()
+                run = subprocess.run(command + options + ["--out", out], cwd=tmp,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                wall[label].append(time.perf_counter() - start)
+                if run.returncode:
+                    raise RuntimeError(f"the study ({label}) failed (exit {run.returncode}):\n"
+                                       + run.stderr[-2000:])
+                with open(os.path.join(out, "results.json")) as f:
+                    simulating[label].append(json.load(f)["summary"]["chains"][0]["seconds"])
+    return {label: (statistics.median(wall[label]), statistics.median(simulating[label]))
+            for label in runs}
+
+
 def bench_human_study(repeats: int) -> dict:
     """Seconds from opening the page to the consent page, to the first trial ready and
     to its first frame; from an answer to the next frame; and the stimuli's sizes."""
@@ -222,6 +260,9 @@ def parser() -> CommandParser:
     p.add_argument("--study-baseline", metavar="REV",
                    help="only (g): the 300-trial oracle study at git revision REV and at this "
                         "code, side by side (about 2 x 3 minutes per repeat)")
+    p.add_argument("--cluster", action="store_true",
+                   help="only (i): the 300-trial oracle study in pools of 2 and 1 and on "
+                        "Dask LocalClusters of 2 and 1 workers (about 8 minutes per repeat)")
     p.add_argument("--human-study", action="store_true",
                    help="only (h): the human experiment's page load in headless Chromium")
     return p
@@ -236,6 +277,22 @@ def bench(args) -> int:
     in_range(args.seconds, "--seconds", 0.5, 120.0)
     if args.study_baseline is not None and not args.study_baseline.strip():
         raise BadInput("--study-baseline: give a git revision")
+    if args.cluster:
+        try:
+            t = bench_cluster(args.repeats)
+        except RuntimeError as e:
+            log.error("%s", e)
+            return EXIT_UNFINISHED
+        print(f"{'(i) oracle study, 300 trials, empty cache':44} {'wall s':>8} {'simulating s':>13}  target")
+        for label, (w, sim) in t.items():
+            print(f"{'    ' + label:44} {w:8.1f} {sim:13.1f}")
+        ratio = t["local:2"][0] / t["pool (--jobs 2)"][0]
+        print(f"{'    local:2 / pool (--jobs 2), wall':44} {ratio:8.2f} {'':13}  <= 1.1")
+        for what, one, two in (("local:1 / local:2", "local:1", "local:2"),
+                               ("pool: --jobs 1 / --jobs 2", "pool (--jobs 1)", "pool (--jobs 2)")):
+            print(f"{'    speed-up, ' + what:44} {t[one][0] / t[two][0]:8.2f} "
+                  f"{t[one][1] / t[two][1]:13.2f}  {'>= 1.8' if one == 'local:1' else ''}")
+        return 0
     if args.human_study:
         r = bench_human_study(args.repeats)
         print(f"{'(h) human experiment page, headless Chromium':44} {'s':>8}  target")
