@@ -134,7 +134,7 @@ def parser() -> CommandParser:
     p.add_argument("--scheduler", metavar="local[:N]|ADDRESS",
                    help="run the simulations on Dask: local:N starts N worker processes "
                         "here (local: one per core), ADDRESS (tcp://host:8786) connects to "
-                        "a running scheduler; instead of --jobs' pool")
+                        "a running scheduler; instead of --jobs' pool (--jobs is then unused)")
     p.add_argument("--out", default=os.path.join("out", "study"), metavar="DIR",
                    help="the folder of results.json, the plots and the chain cache "
                    "(default out/study)")

@@ -192,7 +192,8 @@ def _worker_init():
 
 
 def _task_key(task) -> str:
-    """A task's name on a Dask scheduler: the trial and a digest of its key."""
+    """A task's name on a Dask scheduler (its dashboard and logs): the trial and a digest
+    of its key, unique within a study."""
     action, variant, perception, sigma_mm, dropout, _, key = task
     digest = zlib.crc32(json.dumps(key, sort_keys=True).encode())
     return f"esec-chain-{action}-{variant}-{perception}-s{sigma_mm:g}-d{dropout:g}-{digest:08x}"
@@ -209,7 +210,8 @@ class ChainSource:
 
     def __init__(self, out: str, jobs: int, scheduler: str | None = None, **overrides):
         self.out, self.jobs, self.overrides, self._pool = out, jobs, overrides, None
-        # per call of chains(): folder, chains, cached, simulated, stale, unreadable, seconds
+        # per request of chains(): folder, chains, cached, simulated, stale, unreadable,
+        # seconds, runner
         self.log = []
         self._dask = None
         if scheduler is not None:
@@ -258,7 +260,8 @@ class ChainSource:
 
     def chains_many(self, requests, label: str = "") -> list[dict]:
         """``chains`` of several (actions, variants, perception, sigma_mm, dropout) at
-        once (a sweep's levels): one computation, one progress bar for all of them."""
+        once (a sweep's levels): one computation, one progress bar for all of them. Each
+        request gets its entry in ``log``; the computation's seconds are in the first."""
         from esec_drake.event_chain.port_types import Esec
         from esec_drake.output_files import write_json
         found, tasks, files, logs = {}, [], {}, []
@@ -294,7 +297,8 @@ class ChainSource:
                          "unreadable": unreadable})
         start = time.perf_counter()
         if tasks:
-            bar = Progress(label or name, len(tasks))   # (one request without a label: its folder)
+            bar = Progress(label or ", ".join(os.path.basename(log["folder"]) for log in logs),
+                           len(tasks))
             try:
                 for task, data, error in self._map(tasks):
                     trial = task[:5]
@@ -303,17 +307,15 @@ class ChainSource:
                         sys.stderr.write(error[1])
                         raise StudyFailed(f"simulating {trial[0]} variant {trial[1]} "
                                           f"({trial[2]}): {error[0]}")
-                    if trial in found:   # (a task run twice still counts once)
-                        continue
                     write_json(files[trial], {**data, "cache_key": task[-1]})
                     found[trial] = Esec.from_json(data)
                     bar.step()
             finally:
                 bar.close()
         seconds = round(time.perf_counter() - start, 2)
-        for log in logs:
+        for k, log in enumerate(logs):   # one computation: its seconds in the first log
             self.log.append({**log, "chain_format": CHAIN_FORMAT_VERSION,
-                             "drake": drake_version(), "seconds": seconds,
+                             "drake": drake_version(), "seconds": seconds if k == 0 else 0.0,
                              "runner": self.runner()})
         return [{a: [found[(a, v, perception, sigma_mm, dropout)] for v in variants]
                  for a in actions}

@@ -13,15 +13,16 @@ from __future__ import annotations
 import logging
 import os
 
-CONNECT_TIMEOUT = "5s"
+CONNECT_TIMEOUT = "5s"    # a scheduler that does not answer in this time is not there
+WORKERS_TIMEOUT = "60s"   # nor is a cluster whose first worker has not joined by then
 # A LocalCluster shares this machine's cores with its own bookkeeping: no statistical
 # profiler (it samples every worker's stack every 10 ms), the event loops' watchdog tick
 # at 200 ms (default 20 ms) and the memory monitors at 1 s (100 ms). Simulations take
 # seconds; a finer watch costs only their time (idle, the cluster's processes used 11 %
-# of a core with the defaults, 4 % with these; 2026-12-21)
+# of a core with the defaults, 4 % with these; 2026-12-21).
 QUIET_WORKERS = {"distributed.worker.profile.enabled": False,
                  "distributed.admin.tick.interval": "200ms",
-                 "distributed.worker.memory.monitor-interval": "1s"}   # a scheduler that does not answer in this time is not there
+                 "distributed.worker.memory.monitor-interval": "1s"}
 
 
 class SchedulerError(Exception):
@@ -45,55 +46,96 @@ def parse_scheduler(spec: str) -> tuple[str, int | str]:
     return "address", address
 
 
+def _worker_versions() -> dict:
+    """On a worker: what decides the chains it makes."""
+    import importlib.metadata
+
+    from esec_drake.study.chain_cache import CHAIN_FORMAT_VERSION
+    return {"esec-drake": importlib.metadata.version("esec-drake"),
+            "chain format": CHAIN_FORMAT_VERSION, "drake": importlib.metadata.version("drake")}
+
+
 class DaskRunner:
     """A Dask client (and, for ``local:N``, the cluster it started): ``map(fn, tasks,
-    key)`` submits one task per item and yields fn's results as they complete."""
+    key)`` submits one task per item and yields fn's results as they complete. Made only
+    when at least one worker answers with the package and chain format of this process."""
 
     def __init__(self, spec: str):
+        import dask
+        from dask.distributed import Client, LocalCluster
         kind, value = parse_scheduler(spec)
-        try:
-            import dask
-            from dask.distributed import Client, LocalCluster
-        except ImportError:
-            raise SchedulerError("Dask is not installed (pip install 'dask[distributed]')") from None
-        self.cluster = None
-        quiet = logging.ERROR
+        self.cluster = self.client = None
+        self.spec = f"local:{value}" if kind == "local" else value
         try:
             if kind == "local":
                 # (the nannies pass this configuration on to the workers they start)
                 with dask.config.set(QUIET_WORKERS):
                     self.cluster = LocalCluster(n_workers=value, threads_per_worker=1,
                                                 processes=True, dashboard_address=None,
-                                                silence_logs=quiet)
+                                                silence_logs=logging.ERROR)
                 self.client = Client(self.cluster)
             else:
                 self.client = Client(value, timeout=CONNECT_TIMEOUT)
+            self.client.wait_for_workers(1, timeout=WORKERS_TIMEOUT)
+            self._check_workers()
         except (OSError, TimeoutError) as e:
             self.close()
-            raise SchedulerError(f"cannot reach the scheduler at {value} "
-                                 f"({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
-        self.spec = spec
+            what = "start a LocalCluster" if kind == "local" else f"reach the scheduler at {value}"
+            raise SchedulerError(f"cannot {what} ({_first_line(e)})") from None
+        except SchedulerError:
+            self.close()
+            raise
+        except BaseException:
+            self.close()
+            raise
 
-    def workers(self) -> int:
-        return len(self.client.scheduler_info()["workers"])
+    def _check_workers(self) -> None:
+        """Every worker must make the chains this process would: the same package,
+        chain format and Drake (another would fail every task, or worse, not)."""
+        mine = _worker_versions()
+        try:
+            theirs = self.client.run(_worker_versions)
+        except Exception as e:   # raised on a worker: the package is not there
+            raise SchedulerError(f"a worker of {self.spec} cannot run the study: "
+                                 f"{_first_line(e)} (install the package on every worker)") from None
+        for worker, versions in theirs.items():
+            if versions != mine:
+                differ = ", ".join(f"{k} {versions[k]} (here {mine[k]})" for k in mine
+                                   if versions.get(k) != mine[k])
+                raise SchedulerError(f"worker {worker} has {differ}: install the same "
+                                     "package on every worker")
 
     def map(self, fn, tasks, key):
         """fn(task) for every task, as they finish (any order); ``key(task)`` names each
-        task uniquely, so a result the scheduler ran twice (after a worker died) is still
-        one result here."""
+        task on the scheduler. A task that fails on the cluster's side (a trial that
+        killed every worker it ran on) is yielded as ``(task, None, (message,
+        traceback))``, as ``fn`` reports its own failures."""
+        import traceback
+
         from dask.distributed import as_completed
-        futures = [self.client.submit(fn, task, key=key(task), pure=False) for task in tasks]
+        futures = {self.client.submit(fn, task, key=key(task)): task for task in tasks}
         try:
             for future in as_completed(futures):
-                yield future.result()
+                try:
+                    yield future.result()
+                except Exception as e:
+                    yield futures[future], None, (f"{type(e).__name__}: {_first_line(e)}",
+                                                  traceback.format_exc())
                 future.release()
         finally:
-            for f in futures:
-                f.cancel()
+            pending = [f for f in futures if not f.done()]
+            if pending:
+                self.client.cancel(pending)
 
     def close(self) -> None:
-        client = getattr(self, "client", None)
-        if client is not None:
-            client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        try:
+            if self.client is not None:
+                self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+def _first_line(e: BaseException) -> str:
+    text = str(e)
+    return text.splitlines()[0] if text else type(e).__name__

@@ -43,21 +43,39 @@ def test_a_worker_killed_in_the_middle_costs_only_its_tasks(pool_trials, tmp_pat
     killed = {}
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        pids = list(client.run(os.getpid).values())
+        pids = client.run(os.getpid)   # worker address -> process id
 
-        def kill_one_when_the_first_chain_is_in():
+        def kill_a_busy_worker_when_the_first_chain_is_in():
             deadline = time.monotonic() + 120
             while not glob.glob(cached) and time.monotonic() < deadline:
                 time.sleep(0.02)
-            killed["done_before"] = len(glob.glob(cached))
-            os.kill(pids[0], signal.SIGKILL)   # no goodbye: as a crash or the OOM killer
-        killer = threading.Thread(target=kill_one_when_the_first_chain_is_in)
+            while time.monotonic() < deadline:   # one that is running a trial now
+                busy = [w for w, keys in client.processing().items() if keys and w in pids]
+                if busy:
+                    killed["running"] = list(client.processing()[busy[0]])
+                    killed["done_before"] = len(glob.glob(cached))
+                    os.kill(pids[busy[0]], signal.SIGKILL)   # as a crash or the OOM killer
+                    return
+                time.sleep(0.01)
+        killer = threading.Thread(target=kill_a_busy_worker_when_the_first_chain_is_in)
         killer.start()
         assert main(STUDY + ["--out", out, "--scheduler", cluster.scheduler_address]) == 0
         killer.join()
+    assert killed.get("running"), "the killed worker must have been running a trial"
     assert 1 <= killed["done_before"] < 9, "the worker must die in the middle of the run"
     assert trials(out) == pool_trials          # nothing lost, nothing counted twice
     assert len(glob.glob(cached)) == 9
+
+
+def test_several_requests_are_one_computation(tmp_path):
+    from esec_drake.study.chain_cache import ChainSource
+    with ChainSource(str(tmp_path), 1) as source:
+        hide, push = source.chains_many([(["hide"], [0], "oracle", 0.0, 0.0),
+                                         (["push"], [0, 1], "oracle", 0.0, 0.0)], "both")
+    assert list(hide) == ["hide"] and len(hide["hide"]) == 1
+    assert list(push) == ["push"] and len(push["push"]) == 2
+    assert [log["chains"] for log in source.log] == [1, 2]
+    assert source.log[0]["seconds"] > 0 and source.log[1]["seconds"] == 0.0
 
 
 @pytest.mark.parametrize("spec, expected", [
