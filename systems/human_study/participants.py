@@ -150,6 +150,23 @@ class HttpParticipant:
             counted += not trial["training"]
 
 
+# Waits, frame by frame, until the player shows the aim (or the scene ends), then presses
+# the space bar on the page: resolves whether it pressed.
+IN_PAGE_PRESS = f"""(t) => new Promise((resolve) => {{
+  const look = () => {{
+    const st = window.esecState;
+    if (st.phase !== "playing") return resolve(false);
+    if (t !== null && st.player.time >= t - {SAME_FRAME}) {{
+      document.dispatchEvent(new KeyboardEvent("keydown", {{code: "Space", key: " ",
+                                                            bubbles: true}}));
+      return resolve(true);
+    }}
+    requestAnimationFrame(look);
+  }};
+  requestAnimationFrame(look);
+}})"""
+
+
 class BrowserParticipant:
     """One participant through the real page in headless Chromium. ``reload_after``:
     reload the page after that many answers (a closed tab, reopened); ``on_answer(n)`` is
@@ -207,14 +224,20 @@ class BrowserParticipant:
             target = self.b.target(timing, trial["training"])
             page.keyboard.press("Space")                        # start the scene
             self._wait_phase(page, "playing", "asking")
-            # press when the page shows the first frame at or after the target (none: the
-            # scene plays to its end)
-            page.wait_for_function(
-                "(t) => window.esecState.phase !== 'playing' || "
-                f"(t !== null && window.esecState.player.time >= t - {SAME_FRAME})",
-                arg=target, polling="raf", timeout=(timing["duration"] + 30) * 1000)
-            if page.evaluate("window.esecState.phase") == "playing":
-                page.keyboard.press("Space")
+            if trial["training"]:
+                # a key press through the browser's input, when the page shows the aim
+                page.wait_for_function(
+                    "(t) => window.esecState.phase !== 'playing' || "
+                    f"window.esecState.player.time >= t - {SAME_FRAME}", arg=target,
+                    polling="raf", timeout=(timing["duration"] + 30) * 1000)
+                if page.evaluate("window.esecState.phase") == "playing":
+                    page.keyboard.press("Space")
+            else:
+                # a counted trial: the press at the first frame at or after the aim exactly,
+                # a keydown dispatched in the page's own animation frame (the round trips
+                # of a key sent from here can take a few frames on a busy machine); none:
+                # the scene plays to its end
+                page.evaluate(IN_PAGE_PRESS, target)
             self._wait_phase(page, "asking")
             measured = page.evaluate("window.esecState.press")
             if measured is not None:

@@ -241,9 +241,15 @@ def test_the_page_in_chromium_training_trials_reload_restart_and_analysis(
     assert [r["trial_index"] for r in rows] == list(range(12))
     assert [r["training"] for r in rows] == [True] * 10 + [False] * 2
     assert all(r["chosen"] == r["action"] for r in rows)
-    # the page's clock: the press is the first frame at or after the aim, within one frame
+    # the stimulus's clock: every press is recorded as the frame on the screen at the key
+    # event, within a frame (and a display refresh) of the event's own time; the counted
+    # trials' presses, made in the page's animation frame, at the first frame at or after
+    # the aim
     assert len(person.pressed) == 12
     for p in person.pressed:
+        lag = p["elapsed_ms"] / 1000.0 - p["press_time"]
+        assert -1e-3 <= lag <= FRAME + 1 / 60 + 0.005, p
+    for p in person.pressed[10:]:
         assert -1e-4 <= p["press_time"] - p["target"] <= FRAME + 1e-4, p
     # the analysis: pressed at the ESEC's moments, so in the ESEC's own column (3B's 0)
     out = tmp_path / "analysis"
