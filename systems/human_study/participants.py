@@ -11,8 +11,10 @@ admin endpoint (the page itself is told nothing that names the stimulus).
 Two kinds, sharing that behaviour:
 
 * ``BrowserParticipant`` drives the real page in headless Chromium (Playwright, with
-  Debian's ``chromium``): it presses the space bar when the page shows the frame it aims
-  for, and clicks its answer, so the page's own clock measures the press.
+  Debian's ``chromium``): it starts each scene with the space bar, presses it when the
+  page shows the frame it aims for (in a counted trial from inside the page's animation
+  frame, so that no round trip delays it), and clicks its answer; the page's own clock
+  measures the press.
 * ``HttpParticipant`` speaks the page's JSON API directly (many at once), retrying what
   a restarting server did not answer, as the page does.
 """
