@@ -6,10 +6,10 @@
     GET  /api/participants/TOKEN                  where they are: next trial, total, done
     GET  /api/participants/TOKEN/trials/K         trial K (only the next one) and its stimulus
     POST /api/participants/TOKEN/trials/K/answer  {press_time, chosen, client} -> next
-    GET  /api/admin/status                        how many participants, answers } with
-    GET  /api/admin/export                        every participant and answer  } the
-    GET  /api/admin/participants/TOKEN/plan       their trials' ESEC timing     } admin
-                                                  (for simulated participants)  } token
+    GET  /api/admin/status                        participants and answers so far  } with
+    GET  /api/admin/export                        every participant and answer     } the
+    GET  /api/admin/participants/TOKEN/plan       their trials' ESEC timing        } admin
+                                                  (for simulated participants)     } token
 
 Every error is a 4xx (5xx for a fault of ours) with a one-line JSON body ``{"error":
 "..."}``, never a traceback. The admin token is made at start-up and printed by
