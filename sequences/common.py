@@ -50,15 +50,23 @@ class CommandParser(argparse.ArgumentParser):
         super().__init__(prog=prog(name), description=doc.split("\n\n")[0], **kwargs)
         self.add_argument("--version", action="version", version=f"esec {version()}",
                           help="print the version and exit")
-        loud = self.add_mutually_exclusive_group()
-        loud.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1,
-                          default=0, help="no progress and no 'wrote' lines: results and "
-                          "errors only")
-        loud.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1,
-                          help="also Drake's messages (e.g. Meshcat's URL) and debug lines")
+        add_verbosity(self)
 
     def error(self, message):
         raise BadInput(message)
+
+
+def add_verbosity(parser: argparse.ArgumentParser, default=0,
+                  verbose_help: str = "also Drake's messages (e.g. Meshcat's URL) and debug "
+                  "lines") -> None:
+    """``-q`` / ``-v`` into ``args.verbosity`` (-1, 0, 1). A subcommand's own parser
+    passes ``default=argparse.SUPPRESS``, so that it keeps what its parent was given."""
+    loud = parser.add_mutually_exclusive_group()
+    loud.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1,
+                      default=default, help="no progress and no 'wrote' lines: results and "
+                      "errors only")
+    loud.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1,
+                      default=default, help=verbose_help)
 
 
 def add_perception(parser: argparse.ArgumentParser, default: str = "camera") -> None:

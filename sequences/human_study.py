@@ -37,6 +37,7 @@ from esec_drake.cli.common import (
     BadInput,
     CommandParser,
     Outputs,
+    add_verbosity,
     check_input_file,
     in_range,
     log,
@@ -107,11 +108,7 @@ def parser() -> CommandParser:
     an.add_argument("--action", default=None, help="Figure 2A's action (default: the one with "
                     "the most correct presses)")
     for sub in (serve, sim, an):   # -q / -v after the subcommand too
-        loud = sub.add_mutually_exclusive_group()
-        loud.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1,
-                          default=argparse.SUPPRESS, help="results and errors only")
-        loud.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1,
-                          default=argparse.SUPPRESS, help="also each request")
+        add_verbosity(sub, argparse.SUPPRESS, "also each request (serve)")
     return p
 
 

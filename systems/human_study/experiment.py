@@ -103,16 +103,21 @@ class Experiment:
                 "training": len(self.training_ids), "done": p["answered"] >= len(p["plan"]),
                 "actions": self.actions}
 
-    def trial(self, token: str, index: int) -> tuple[dict, str]:
-        """(trial header, stimulus JSON) of trial ``index``: only the next one is served."""
+    def _trial_of(self, token: str, index: int) -> tuple[dict, dict]:
+        """(participant, stimulus) of ``token``'s trial ``index``; NotFound if either is
+        not there."""
         p = self.store.participant(token)
         if p is None:
             raise NotFound("no such participant")
         if not 0 <= index < len(p["plan"]):
             raise NotFound(f"no trial {index} (trials 0..{len(p['plan']) - 1})")
+        return p, self.by_id[p["plan"][index]]
+
+    def trial(self, token: str, index: int) -> tuple[dict, str]:
+        """(trial header, stimulus JSON) of trial ``index``: only the next one is served."""
+        p, stimulus = self._trial_of(token, index)
         if index != p["answered"]:
             raise Conflict(f"trial {index} is not the next one (that is {p['answered']})")
-        stimulus = self.by_id[p["plan"][index]]
         training = index < len(self.training_ids)
         # nothing in it names or numbers the stimulus: the page must not be able to tell
         # the action (the training trials' highlight is the one answer it is given)
@@ -123,14 +128,9 @@ class Experiment:
 
     def answer(self, token: str, index: int, press_time: float | None, chosen: str,
                client: dict) -> dict:
-        p = self.store.participant(token)
-        if p is None:
-            raise NotFound("no such participant")
-        if not 0 <= index < len(p["plan"]):
-            raise NotFound(f"no trial {index} (trials 0..{len(p['plan']) - 1})")
+        p, stimulus = self._trial_of(token, index)
         if chosen not in self.actions:
             raise ValueError(f"chosen: one of {', '.join(self.actions)}")
-        stimulus = self.by_id[p["plan"][index]]
         duration = self.stimuli[(stimulus["action"], stimulus["variant"])]["duration"]
         if press_time is not None and not (math.isfinite(press_time)
                                            and 0.0 <= press_time <= duration + 1.0):
