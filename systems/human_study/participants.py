@@ -20,6 +20,7 @@ Two kinds, sharing that behaviour:
 """
 from __future__ import annotations
 
+import http.client
 import json
 import math
 import time
@@ -39,16 +40,34 @@ class SimulationError(Exception):
     """A participant could not go on (one line)."""
 
 
-def admin_get(url: str, path: str, token: str) -> dict:
-    request = urllib.request.Request(url.rstrip("/") + path,
-                                     headers={"Authorization": f"Bearer {token}"})
-    try:
-        with urllib.request.urlopen(request, timeout=30) as r:
-            return json.load(r)
-    except urllib.error.HTTPError as e:
-        raise SimulationError(f"{url}{path}: {e.code} {_error_text(e)}") from None
-    except (urllib.error.URLError, OSError) as e:
-        raise SimulationError(f"{url}: no experiment server answers ({_reason(e)})") from None
+def request_json(url: str, method: str = "GET", body=None, headers=None,
+                 retry_for: float = 0.0) -> dict:
+    """One JSON request; a server that does not answer (refused, reset, cut off mid-reply,
+    a 5xx) is asked again for ``retry_for`` s. A 4xx is an answer: SimulationError."""
+    data = None if body is None else json.dumps(body).encode()
+    headers = {"Content-Type": "application/json", **(headers or {})}
+    deadline = time.monotonic() + retry_for
+    while True:
+        request = urllib.request.Request(url, data=data, method=method, headers=headers)
+        try:
+            with urllib.request.urlopen(request, timeout=30) as r:
+                return json.load(r)
+        except urllib.error.HTTPError as e:
+            if e.code < 500:
+                raise SimulationError(f"{method} {url}: {e.code} {_error_text(e)}") from None
+            failure = f"{e.code}"
+        # HTTPException: the server died while it replied (IncompleteRead, a bad status line)
+        except (urllib.error.URLError, http.client.HTTPException, OSError, ValueError) as e:
+            failure = _reason(e)
+        if time.monotonic() > deadline:
+            waited = f" for {retry_for:.0f} s" if retry_for else ""
+            raise SimulationError(f"{url}: no experiment server answers{waited} ({failure})")
+        time.sleep(0.2)
+
+
+def admin_get(url: str, path: str, token: str, retry_for: float = 0.0) -> dict:
+    return request_json(url.rstrip("/") + path, headers={"Authorization": f"Bearer {token}"},
+                        retry_for=retry_for)
 
 
 def _reason(e) -> str:
@@ -111,28 +130,13 @@ class HttpParticipant:
         self.duplicates = 0
 
     def _call(self, method: str, path: str, body=None) -> dict:
-        data = None if body is None else json.dumps(body).encode()
-        deadline = time.monotonic() + RETRY_FOR
-        while True:
-            request = urllib.request.Request(self.url + path, data=data, method=method,
-                                             headers={"Content-Type": "application/json"})
-            try:
-                with urllib.request.urlopen(request, timeout=30) as r:
-                    return json.load(r)
-            except urllib.error.HTTPError as e:
-                if e.code < 500:
-                    raise SimulationError(f"{method} {path}: {e.code} {_error_text(e)}") from None
-                failure = f"{e.code}"
-            except (urllib.error.URLError, OSError, ValueError) as e:  # restarting, reset
-                failure = _reason(e)
-            if time.monotonic() > deadline:
-                raise SimulationError(f"{self.url}: no answer for {RETRY_FOR:.0f} s ({failure})")
-            time.sleep(0.2)
+        return request_json(self.url + path, method, body, retry_for=RETRY_FOR)
 
     def run(self) -> None:
         joined = self._call("POST", "/api/participants", {})
         self.token, status = joined["token"], joined
-        plan = admin_get(self.url, f"/api/admin/participants/{self.token}/plan", self.admin_token)
+        plan = admin_get(self.url, f"/api/admin/participants/{self.token}/plan", self.admin_token,
+                         retry_for=RETRY_FOR)
         counted = 0
         while not status["done"] and (self.trials is None or counted < self.trials):
             index = status["next"]
@@ -213,7 +217,8 @@ class BrowserParticipant:
             page.click("#agree")
         self._wait_phase(page, "ready", "done")
         token = page.evaluate("window.esecState.token")
-        plan = admin_get(self.url, f"/api/admin/participants/{token}/plan", self.admin_token)
+        plan = admin_get(self.url, f"/api/admin/participants/{token}/plan", self.admin_token,
+                         retry_for=RETRY_FOR)
         counted = 0
         while True:
             if self._wait_phase(page, "ready", "done") == "done":

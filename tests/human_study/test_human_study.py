@@ -21,7 +21,9 @@ from esec_drake.human_study.participants import (
     Behaviour,
     BrowserParticipant,
     HttpParticipant,
+    SimulationError,
     frame_at_or_after,
+    request_json,
 )
 from esec_drake.human_study.store import Conflict, ExperimentStore, StoreError
 
@@ -181,7 +183,15 @@ def test_twenty_participants_at_once_and_a_restart_lose_nothing(server_factory, 
     people = [HttpParticipant(server.url, server.admin_token,
                               Behaviour.draw(np.random.default_rng(i), 0.3, 0.9), trials=3,
                               pace=0.05) for i in range(20)]
-    threads = [threading.Thread(target=p.run) for p in people]
+    errors = []
+
+    def take_part(person):
+        try:
+            person.run()
+        except Exception as e:   # noqa: BLE001 -- reported below, with the others
+            errors.append(f"{type(e).__name__}: {e}")
+
+    threads = [threading.Thread(target=take_part, args=(p,)) for p in people]
     for t in threads:
         t.start()
     db = str(tmp_path / "experiment.sqlite")
@@ -194,6 +204,7 @@ def test_twenty_participants_at_once_and_a_restart_lose_nothing(server_factory, 
         for t in threads:
             t.join(timeout=120)
         assert all(not t.is_alive() for t in threads)
+        assert errors == []
         rows = again.admin("/api/admin/export")["answers"]
     finally:
         again.stop()
@@ -207,6 +218,44 @@ def test_twenty_participants_at_once_and_a_restart_lose_nothing(server_factory, 
         assert [(r["chosen"], r["press_time"]) for r in mine] == \
             [(a["chosen"], a["press_time"]) for a in p.answered]
         assert sum(r["training"] for r in mine) == 10
+
+
+def test_a_reply_cut_off_by_a_dying_server_is_asked_again():
+    """The server killed while it writes a reply: the participant asks again (the answer
+    was committed or not; the store recognises the same answer twice)."""
+    import http.server
+
+    replies = []
+
+    class CutOnce(http.server.BaseHTTPRequestHandler):
+        def do_POST(self):   # noqa: N802 -- http.server's name
+            self.rfile.read(int(self.headers["Content-Length"]))
+            self.send_response(200)
+            self.send_header("Content-Length", "37")
+            self.end_headers()
+            if not replies:           # the first reply stops after its headers
+                replies.append("cut")
+                self.close_connection = True
+                return
+            body = b'{"stored": false}'
+            replies.append("whole")
+            self.wfile.write(body + b" " * (37 - len(body)))
+
+        def log_message(self, *args):
+            pass
+
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), CutOnce)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    try:
+        url = f"http://127.0.0.1:{httpd.server_address[1]}/answer"
+        assert request_json(url, "POST", {"a": 1}, retry_for=10) == {"stored": False}
+        assert replies == ["cut", "whole"]
+        replies.clear()
+        with pytest.raises(SimulationError, match="no experiment server answers"):
+            request_json(url, "POST", {"a": 1})   # no retry window: the cut is the answer
+    finally:
+        httpd.shutdown()
+        httpd.server_close()
 
 
 def _answers_in(db: str) -> int:

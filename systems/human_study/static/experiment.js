@@ -25,7 +25,10 @@ async function api(method, path, body) {
   if (body !== undefined) init.body = JSON.stringify(body);
   const response = await fetch(path, init);
   let data = null;
-  try { data = await response.json(); } catch (e) { data = null; }
+  try { data = await response.json(); } catch (e) {
+    // a 2xx cut off (the server died while it replied) is no answer: persist asks again
+    if (response.ok) throw new Error("the reply was cut off");
+  }
   if (!response.ok) {
     const err = new Error((data && data.error) || `HTTP ${response.status}`);
     err.status = response.status;
