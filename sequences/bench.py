@@ -25,10 +25,12 @@
 
 (i) Only with ``--cluster``, and then alone: the 300-trial oracle study from an empty
     chain cache in the process pool (``--jobs 2``, ``--jobs 1``) and on Dask LocalClusters
-    of 2 and 1 workers (``--scheduler local:2``, ``local:1``), alternately, ``--repeats``
-    times each: the median wall seconds and those of the simulation phase (results.json),
-    local:2 against the pool (target <= 1.1), and the speed-ups of 2 workers over 1, of
-    Dask (target >= 1.8) and of the pool beside it (what this machine's two cores give).
+    of 2 and 1 workers (``--scheduler local:2``, ``local:1``), alternately (the order
+    reversed every other repeat), ``--repeats`` times each: the median wall seconds and
+    those of the simulation phase (results.json), each run's, and the medians of each
+    repeat's ratios: local:2 against the pool (target <= 1.1), and the speed-ups of 2
+    workers over 1, of Dask (target >= 1.8) and of the pool beside it (what this
+    machine's two cores give).
 
 (h) Only with ``--human-study``, and then alone: the human experiment's page in headless
     Chromium against a server of the full pool (300 + 10 stimuli, made into
@@ -167,34 +169,36 @@ def bench_study(baseline: str, repeats: int) -> dict:
 
 
 def bench_cluster(repeats: int) -> dict:
-    """Median seconds of the 300-trial oracle study (wall, and its simulation phase from
+    """Seconds of the 300-trial oracle study (wall, and its simulation phase from
     results.json) in the pool of 2 and of 1 and on Dask LocalClusters of 2 and 1 workers,
-    run alternately, each in a fresh process and an empty output folder."""
+    each in a fresh process and an empty output folder: per label, the list of every
+    repeat's (wall, simulating). The order is reversed every other repeat, so that a
+    machine that slows down or speeds up during the benchmark favours no label."""
     import json
     import os
     import subprocess
     import tempfile
     runs = {"pool (--jobs 2)": ["--jobs", "2"], "local:2": ["--scheduler", "local:2"],
             "pool (--jobs 1)": ["--jobs", "1"], "local:1": ["--scheduler", "local:1"]}
-    wall = {label: [] for label in runs}
-    simulating = {label: [] for label in runs}
+    seconds = {label: [] for label in runs}
     command = [sys.executable, "-m", "esec_drake.cli.study", "--perception", "oracle"]
     with tempfile.TemporaryDirectory(prefix="esec_bench_") as tmp:
         for k in range(repeats):
-            for label, options in runs.items():
+            order = list(runs.items()) if k % 2 == 0 else list(runs.items())[::-1]
+            for label, options in order:
                 out = os.path.join(tmp, f"{k}-{'-'.join(options).strip('-')}")
                 print(f"(i) study {k + 1}/{repeats}, {label} ...", flush=True)
                 start = time.perf_counter()
                 run = subprocess.run(command + options + ["--out", out], cwd=tmp,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-                wall[label].append(time.perf_counter() - start)
+                wall = time.perf_counter() - start
                 if run.returncode:
                     raise RuntimeError(f"the study ({label}) failed (exit {run.returncode}):\n"
                                        + run.stderr[-2000:])
                 with open(os.path.join(out, "results.json")) as f:
-                    simulating[label].append(json.load(f)["summary"]["chains"][0]["seconds"])
-    return {label: (statistics.median(wall[label]), statistics.median(simulating[label]))
-            for label in runs}
+                    simulating = json.load(f)["summary"]["chains"][0]["seconds"]
+                seconds[label].append((wall, simulating))
+    return seconds
 
 
 def bench_human_study(repeats: int) -> dict:
@@ -284,14 +288,19 @@ def bench(args) -> int:
             log.error("%s", e)
             return EXIT_UNFINISHED
         print(f"{'(i) oracle study, 300 trials, empty cache':44} {'wall s':>8} {'simulating s':>13}  target")
-        for label, (w, sim) in t.items():
-            print(f"{'    ' + label:44} {w:8.1f} {sim:13.1f}")
-        ratio = t["local:2"][0] / t["pool (--jobs 2)"][0]
-        print(f"{'    local:2 / pool (--jobs 2), wall':44} {ratio:8.2f} {'':13}  <= 1.1")
-        for what, one, two in (("local:1 / local:2", "local:1", "local:2"),
-                               ("pool: --jobs 1 / --jobs 2", "pool (--jobs 1)", "pool (--jobs 2)")):
-            print(f"{'    speed-up, ' + what:44} {t[one][0] / t[two][0]:8.2f} "
-                  f"{t[one][1] / t[two][1]:13.2f}  {'>= 1.8' if one == 'local:1' else ''}")
+        median = {label: tuple(statistics.median(r[i] for r in runs) for i in (0, 1))
+                  for label, runs in t.items()}
+        for label, (w, sim) in median.items():
+            each = ", ".join(f"{r[1]:.1f}" for r in t[label])
+            print(f"{'    ' + label:44} {w:8.1f} {sim:13.1f}  (simulating, each run: {each})")
+        for what, slow, fast, target in (
+                ("local:2 / pool (--jobs 2)", "local:2", "pool (--jobs 2)", "<= 1.1"),
+                ("speed-up, local:1 / local:2", "local:1", "local:2", ">= 1.8"),
+                ("speed-up, pool: --jobs 1 / --jobs 2", "pool (--jobs 1)", "pool (--jobs 2)", "")):
+            # the median of each repeat's ratio: runs of one repeat are minutes apart
+            ratios = [statistics.median(a[i] / b[i] for a, b in zip(t[slow], t[fast]))
+                      for i in (0, 1)]
+            print(f"{'    ' + what:44} {ratios[0]:8.2f} {ratios[1]:13.2f}  {target}")
         return 0
     if args.human_study:
         r = bench_human_study(args.repeats)
