@@ -26,6 +26,11 @@ class Relations(LeafSystem):
     ``start_time``; the output is computed from that history and
     the current input, so downstream systems updating at the same instant see this
     frame's relations, not the previous one's.
+
+    A frame in which no hand is visible gets no relations (touching False, SSR and DSR
+    ""), only its place in the DSR window: a chain reads nothing of it but its time
+    (``esec_core.step``). In the robots' game most frames are so (each step's gate hides
+    the hand outside the step's window), and computing them took 6 % of its time.
     """
 
     def __init__(self, names, kinds, view: View = View(), params: RelationParams = RelationParams(),
@@ -54,7 +59,8 @@ class Relations(LeafSystem):
         # A frame already remembered (same time) is not its own past.
         if history and history[-1].t >= obs.t - 1e-12:
             history = history[:-1]
-        value.set_value(relation_frame(obs, history, self._rotation, self._params))
+        value.set_value(relation_frame(obs, history, self._rotation, self._params,
+                                       with_hand_only=True))
 
     def _CalcRelations(self, context, output):
         output.set_value(self._current.Eval(context)[0])

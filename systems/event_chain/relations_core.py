@@ -300,11 +300,13 @@ def window_start(history, t: float, window: float):
     return chosen if chosen is not None else (history[0] if history else None)
 
 
-def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams):
+def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams,
+                   with_hand_only: bool = False):
     """Relations of one ObjectObservations frame; returns (RelationFrame, FrameSnapshot).
 
     ``history`` holds the snapshots of earlier frames, oldest first (only those inside
-    the DSR window are needed).
+    the DSR window are needed). ``with_hand_only``: a frame in which no hand is visible
+    gets no relations (touching False, SSR and DSR ""), only its snapshot.
     """
 
     b = to_view_boxes(np.asarray(obs.boxes, dtype=float), rotation)
@@ -312,6 +314,14 @@ def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams):
     ov = axis_overlaps(b)
     with np.errstate(invalid="ignore"):
         gaps = box_gaps(ov)
+    snapshot = FrameSnapshot(obs.t, b, gaps, visible)
+    if with_hand_only and not visible[[k == "hand" for k in obs.kinds]].any():
+        n = len(obs.names)
+        blank = np.full((n, n), "", dtype=object)
+        frame = RelationFrame(obs.t, obs.frame, tuple(obs.names), tuple(obs.kinds), visible,
+                              np.asarray(obs.destroyed, dtype=bool), np.zeros((n, n), bool),
+                              blank, blank.copy())
+        return frame, snapshot
     clouds = obs.clouds
     if clouds is not None and not np.array_equal(rotation, np.eye(3)):
         # World points into the view frame of the boxes (touching_matrix crops by box).
@@ -321,13 +331,13 @@ def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams):
     ssr = static_relations(b, touching, obs.kinds, params, ov)
     past = window_start(history, obs.t, params.dsr_window)
     if past is None:
-        past = FrameSnapshot(obs.t, b, gaps, visible)
+        past = snapshot
     moved = (rigid_shift(past.boxes, b) > params.stable_distance) & visible & past.visible
     moved &= np.array([k != "ground" for k in obs.kinds])
     dsr = dynamic_relations(gaps, past.gaps, moved, touching, params)
     frame = RelationFrame(obs.t, obs.frame, tuple(obs.names), tuple(obs.kinds), visible,
                           np.asarray(obs.destroyed, dtype=bool), touching, ssr, dsr)
-    return frame, FrameSnapshot(obs.t, b, gaps, visible)
+    return frame, snapshot
 
 
 def trim_history(history: tuple, t: float, window: float) -> tuple:

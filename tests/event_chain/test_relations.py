@@ -664,3 +664,21 @@ def test_relations_system_matches_relation_frame():
     assert seen[20].touching[h, c] and seen[20].ssr[h, c] == "To"
     assert seen[20].dsr[h, c] == "FMT" and seen[30].dsr[h, c] == "HT"
     assert not seen[25].visible[c]
+
+
+def test_a_frame_without_the_hand_gets_no_relations_but_feeds_the_dsr_window():
+    """with_hand_only (what the Relations System asks for): a frame whose hand is not
+    seen gets no relations, and its snapshot still dates the next frames' DSR as the
+    full computation's does."""
+    hidden = observe([HAND, CUP, GROUND_BOX], HCG, visible=[False, True, True], t=0.0)
+    full, snap_full = relation_frame(hidden, (), EYE, P)
+    blank, snap = relation_frame(hidden, (), EYE, P, with_hand_only=True)
+    assert full.touching[1, 2] and not blank.touching.any()
+    assert (blank.ssr == "").all() and (blank.dsr == "").all()
+    assert np.array_equal(blank.visible, full.visible) and blank.t == full.t
+    assert np.array_equal(snap.boxes, snap_full.boxes) and np.array_equal(snap.gaps, snap_full.gaps)
+    now = observe([shifted(HAND, dz=0.03), shifted(CUP, dz=0.03), GROUND_BOX], HCG,
+                  t=10 / 30, frame=10)
+    after = relation_frame(now, (snap,), EYE, P, with_hand_only=True)[0]
+    assert after.dsr[1, 2] == relation_frame(now, (snap_full,), EYE, P)[0].dsr[1, 2] == "MA"
+    assert after.touching[0, 1]
