@@ -12,10 +12,12 @@
 (e) The robot cell: one arm performs take_down (config 1) while the camera pipeline
     (320x240 at 30 Hz, perception, relations, accumulator, predictor) watches it and the
     other arm holds still; the real-time factor of the whole action, planning included
-    (target >= 1), beside the same action with the oracle front-end.
+    (target >= 3), beside the same action with the oracle front-end (e').
 (f) The full loop: the robots' game, sequence 1 in ESEC mode, start to end (two arms,
     the camera at 30 Hz with one perception for both hands, five chains and predictors,
-    the Sequencer); its real-time factor (target >= 1).
+    the Sequencer); its real-time factor (target >= 2), beside the same game with the
+    geometry oracle (f'), so that the share of perception stays visible.
+    (e)-(f'): the median of ``--repeats`` runs.
 
 (g) Only with ``--study-baseline REV``, and then alone: the oracle study (300 trials,
     ``esec study --perception oracle`` from an empty chain cache, with the libraries each
@@ -118,27 +120,32 @@ def bench_chain(repeats: int) -> float:
     return statistics.median(runs)
 
 
-def bench_robot_cell(perception: str) -> dict:
-    """Real-time factor of one robot action in the full robot-cell Diagram."""
+def bench_robot_cell(perception: str, repeats: int) -> dict:
+    """Median real-time factor of one robot action in the full robot-cell Diagram."""
     import dataclasses
 
     from esec_drake.diagrams.robot_cell import load_scenario, simulate_action
     scenario = dataclasses.replace(load_scenario(), perception=perception)
-    run = simulate_action(scenario, "1", "left", "take_down")
+    runs = [simulate_action(scenario, "1", "left", "take_down") for _ in range(repeats)]
     label = ("(e) robot cell, one arm + camera pipeline 320x240" if perception == "camera"
              else "(e') robot cell, one arm + oracle front-end")
-    return {"what": label, "rtf": run.rtf, "ok": run.success}
+    return {"what": label, "rtf": statistics.median(r.rtf for r in runs),
+            "ok": all(r.success for r in runs)}
 
 
-def bench_game(sequence: str = "sequence1.yaml", mode: str = "esec") -> dict:
-    """Real-time factor of a whole game in one Diagram."""
+def bench_game(repeats: int, perception: str = "camera", sequence: str = "sequence1.yaml",
+               mode: str = "esec") -> dict:
+    """Median real-time factor of a whole game in one Diagram."""
     import os
 
     from esec_drake.diagrams.robot_game import load_sequence, simulate_game
     from esec_drake.resources import scene_file
-    run = simulate_game(load_sequence(scene_file(sequence), mode=mode))
-    return {"what": f"(f) full loop: {os.path.basename(sequence)}, {mode}, two arms + camera",
-            "rtf": run.rtf, "ok": run.report.finished and run.fault is None}
+    runs = [simulate_game(load_sequence(scene_file(sequence), mode=mode), perception=perception)
+            for _ in range(repeats)]
+    label = ("(f) full loop: {}, {}, two arms + camera" if perception == "camera"
+             else "(f') the same game with the geometry oracle").format(os.path.basename(sequence), mode)
+    return {"what": label, "rtf": statistics.median(r.rtf for r in runs),
+            "ok": all(r.report.finished and r.fault is None for r in runs)}
 
 
 def bench_study(baseline: str, repeats: int) -> dict:
@@ -339,12 +346,12 @@ def bench(args) -> int:
     from esec_drake.prediction.predictor_core import bench_update
     print(f"{'(d) Predictor update, 200 templates, column 8':58} "
           f"{bench_update(200, 8) * 1000:7.3f} ms {'':9}  <= 1 ms")
-    for perception in ("camera", "oracle"):
-        r = bench_robot_cell(perception)
-        target = "RTF >= 1" if perception == "camera" else ""
-        print(f"{r['what']:58} {r['rtf']:7.2f} x real time{'' if r['ok'] else ' (action FAILED)'}  {target}")
-    r = bench_game()
-    print(f"{r['what']:58} {r['rtf']:7.2f} x real time{'' if r['ok'] else ' (game FAILED)'}  RTF >= 1")
+    for r, target in ((bench_robot_cell("camera", args.repeats), "RTF >= 3"),
+                      (bench_robot_cell("oracle", args.repeats), ""),
+                      (bench_game(args.repeats), "RTF >= 2"),
+                      (bench_game(args.repeats, "oracle"), "")):
+        failed = "" if r["ok"] else " (a run FAILED)"
+        print(f"{r['what']:58} {r['rtf']:7.2f} x real time{failed}  {target}")
     return 0
 
 
