@@ -273,3 +273,31 @@ def test_the_box_is_drawn_as_its_collision_plates():
     vertices = np.array([[float(v) for v in line.split()[1:]]
                          for line in text.splitlines() if line.startswith("v ")])
     np.testing.assert_allclose(vertices.max(axis=0) - vertices.min(axis=0), BOX_SIZE, atol=1e-9)
+
+
+def test_the_cameras_cylinders_are_prisms_of_the_circles_area():
+    """prism16.obj is what make_prism.py writes: 16 sides of the unit circle's area,
+    height 1; the robots show the camera no cylinder (every one it renders is the prism,
+    scaled to the cylinder's radius and length)."""
+    import importlib.util
+    import math
+    import re
+    path = MODELS / "robot_cell/make_prism.py"
+    spec = importlib.util.spec_from_file_location("make_prism", path)
+    prism = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(prism)
+    text = prism.prism_obj()
+    assert (MODELS / "robot_cell/prism16.obj").read_text() == text
+    corners = np.array([[float(v) for v in line.split()[1:]]
+                        for line in text.splitlines() if line.startswith("v ")])
+    assert len(corners) == 32 and sum(line.startswith("f ") for line in text.splitlines()) == 60
+    bottom = corners[corners[:, 2] < 0][:, :2]
+    area = 0.5 * abs(np.dot(bottom[:, 0], np.roll(bottom[:, 1], 1))
+                     - np.dot(bottom[:, 1], np.roll(bottom[:, 0], 1)))
+    assert area == pytest.approx(math.pi, rel=1e-5)
+    np.testing.assert_allclose(corners[:, 2].max() - corners[:, 2].min(), 1.0)
+    for sdf in ("iiwa14.sdf", "three_finger_hand.sdf"):
+        for visual in re.findall(r"<visual name=.*?</visual>", (MODELS / "robot_cell" / sdf).read_text(),
+                                 flags=re.S):
+            if 'perception_properties enabled="false"' not in visual:
+                assert "<cylinder>" not in visual, (sdf, visual[:60])
