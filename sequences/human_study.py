@@ -14,6 +14,8 @@ FILE before the next trial is served; a reload, a closed tab or a restart of the
 continues where each participant was. The stimuli (the objects' poses at 30 fps, and the
 ESEC of each variant) are made once into --stimuli. The server binds 127.0.0.1 unless
 --host says otherwise; the admin token it prints guards the export and the ESEC timing.
+It is $ESEC_ADMIN_TOKEN when that is set (at least 16 characters), so that a restart
+keeps it; else a new random one each start.
 
 simulate: scripted participants take the experiment through the server: B of them in
 headless Chromium (Debian's chromium, driven by Playwright), the others through its
@@ -150,6 +152,10 @@ def serve(args):
     if args.seed is not None:
         in_range(args.seed, "--seed", 0, None, integer=True)
     in_range(args.jobs, "--jobs", 1, 64, integer=True)
+    token = os.environ.get("ESEC_ADMIN_TOKEN") or None
+    if token is not None and (len(token) < 16 or not token.isprintable() or " " in token):
+        raise BadInput("ESEC_ADMIN_TOKEN: need at least 16 printable characters without "
+                       "spaces (or unset it for a random token)")
     if os.path.exists(args.db):
         check_input_file(args.db, "an experiment file")
     else:
@@ -162,16 +168,16 @@ def serve(args):
                                     args.seed, args.jobs)
         except (StoreError, ConfigError) as e:
             raise BadInput(str(e)) from None
-        return _run_server(experiment, sock, args)
+        return _run_server(experiment, sock, args, token)
     finally:
         sock.close()
 
 
-def _run_server(experiment, sock, args):
+def _run_server(experiment, sock, args, admin_token: str | None):
     import uvicorn
 
     from esec_drake.human_study.web_app import create_app
-    app = create_app(experiment)
+    app = create_app(experiment, admin_token)
     host, port = sock.getsockname()[:2]
     shown = f"[{host}]" if ":" in host else host
     config = experiment.config

@@ -42,10 +42,11 @@ class ExperimentServer:
         self.args = [sys.executable, "-m", "esec_drake.cli", "human-study", "serve", "--db", db,
                      "--stimuli", stimuli, "--port", str(port), *options]
         self.proc = None
+        self.env = {k: v for k, v in os.environ.items() if k != "ESEC_ADMIN_TOKEN"}
 
     def start(self) -> "ExperimentServer":
         self.proc = subprocess.Popen(self.args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                     text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                                     text=True, env={**self.env, "PYTHONUNBUFFERED": "1"})
         self.url = URL_LINE.search(self.proc.stdout.readline()).group(1)
         self.admin_token = self.proc.stdout.readline().split()[-1]
         deadline = time.monotonic() + 30
@@ -70,10 +71,12 @@ class ExperimentServer:
 
     def restarted(self, crash: bool = False) -> "ExperimentServer":
         """Stopped (or killed), and a new one started as it was (the same file, stimuli
-        and port)."""
+        and port) and with its admin token, through $ESEC_ADMIN_TOKEN as a lab would:
+        the participants hold it."""
         self.stop(crash)
         again = ExperimentServer.__new__(ExperimentServer)
         again.args, again.proc = list(self.args), None
+        again.env = {**self.env, "ESEC_ADMIN_TOKEN": self.admin_token}
         return again.start()
 
     def admin(self, path: str) -> dict:

@@ -200,6 +200,7 @@ def test_twenty_participants_at_once_and_a_restart_lose_nothing(server_factory, 
         time.sleep(0.05)
     assert _answers_in(db) < 20 * 13, "the restart must come while they answer"
     again = server.restarted(crash=True)
+    assert again.admin_token == server.admin_token   # $ESEC_ADMIN_TOKEN kept it
     try:
         for t in threads:
             t.join(timeout=120)
@@ -360,3 +361,14 @@ def test_a_port_in_use_fails_before_any_work(tmp_path):
                               capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "cannot listen" in done.stderr
     assert not (tmp_path / "stimuli").exists()
+
+
+def test_a_short_admin_token_from_the_environment_is_refused(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "esec_drake.cli", "human-study", "serve",
+                           "--db", str(tmp_path / "e.sqlite"), "--port", "0",
+                           "--stimuli", str(tmp_path / "stimuli")],
+                          capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "ESEC_ADMIN_TOKEN": "short"})
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and "ESEC_ADMIN_TOKEN" in lines[0]
+    assert not (tmp_path / "e.sqlite").exists() and not (tmp_path / "stimuli").exists()
