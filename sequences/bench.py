@@ -142,8 +142,8 @@ def bench_game(repeats: int, perception: str = "camera", sequence: str = "sequen
     from esec_drake.resources import scene_file
     runs = [simulate_game(load_sequence(scene_file(sequence), mode=mode), perception=perception)
             for _ in range(repeats)]
-    label = ("(f) full loop: {}, {}, two arms + camera" if perception == "camera"
-             else "(f') the same game with the geometry oracle").format(os.path.basename(sequence), mode)
+    label = (f"(f) full loop: {os.path.basename(sequence)}, {mode}, two arms + camera"
+             if perception == "camera" else "(f') the same game with the geometry oracle")
     return {"what": label, "rtf": statistics.median(r.rtf for r in runs),
             "ok": all(r.report.finished and r.fault is None for r in runs)}
 

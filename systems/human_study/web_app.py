@@ -12,8 +12,9 @@
                                                   (for simulated participants)     } token
 
 Every error is a 4xx (5xx for a fault of ours) with a one-line JSON body ``{"error":
-"..."}``, never a traceback. The admin token is made at start-up and printed by
-``serve``; it is sent as ``Authorization: Bearer TOKEN``.
+"..."}``, never a traceback. The admin token is given to ``create_app`` (``serve``
+passes $ESEC_ADMIN_TOKEN) or made at start-up, and printed by ``serve``; it is sent as
+``Authorization: Bearer TOKEN``.
 """
 from __future__ import annotations
 

@@ -82,10 +82,7 @@ class DaskRunner:
             self.close()
             what = "start a LocalCluster" if kind == "local" else f"reach the scheduler at {value}"
             raise SchedulerError(f"cannot {what} ({_first_line(e)})") from None
-        except SchedulerError:
-            self.close()
-            raise
-        except BaseException:
+        except BaseException:   # a SchedulerError of the checks, Ctrl-C, ...: nothing left
             self.close()
             raise
 
