@@ -1,10 +1,13 @@
 """Encode every held-out recording and predict it with the default ESEC and SEC libraries.
 
     .venv/bin/python tests/recordings/evaluate.py OUT_DIR [--json SUMMARY.json] [--commit REV]
+        [--library PATH]
 
 Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py), encodes
 it with the project's pipeline (``encode_tracks``), predicts its action causally with the
-default template library in ESEC mode (on the chain) and SEC mode (on ``esec.sec()``), and
+default template library (or ``--library PATH``'s, as ``esec study --library`` writes
+them: ``<stem>_esec.json`` and ``<stem>_sec.json``) in ESEC mode (on the chain) and SEC
+mode (on ``esec.sec()``), and
 prints per action correct / wrong / unknown (with the classes the wrong ones were taken
 for), per pause, per speed and per demonstrator where the files say them, the totals,
 and a JSON summary (last line, or to --json).
@@ -28,7 +31,7 @@ from collections import Counter, defaultdict
 from esec_drake.block_world.actions import ACTIONS
 from esec_drake.diagrams.esec_pipeline import encode_tracks
 from esec_drake.perception.tracks_file import load_tracks
-from esec_drake.prediction.library import load_library
+from esec_drake.prediction.library import LibraryError, load_library
 from esec_drake.prediction.predictor_core import predict
 
 _NAME = re.compile(r"(?P<action>[a-z_]+)_p(?P<pause>[0-9.]+)_s(?P<speed>[0-9.]+)\.json$")
@@ -177,12 +180,17 @@ def main(argv=None) -> int:
     parser.add_argument("--json", help="write the summary (and per-file results) here")
     parser.add_argument("--commit", help="evaluate this committed revision of the checkout "
                         "instead of the working tree")
+    parser.add_argument("--library", help="library PATH (<stem>_esec.json and <stem>_sec.json, "
+                        "as esec study --build-library --library writes them) instead of the "
+                        "default one")
     parser.add_argument("--quiet-code", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.commit:
         rest = [os.path.abspath(args.out_dir)]
         if args.json:
             rest += ["--json", os.path.abspath(args.json)]
+        if args.library:
+            rest += ["--library", os.path.abspath(args.library)]
         return _run_at_commit(args.commit, rest)
     if not args.quiet_code:
         print(f"code: {code_description()}")
@@ -191,7 +199,12 @@ def main(argv=None) -> int:
     if not paths:
         print(f"error: no *.json recordings in {args.out_dir}", file=sys.stderr)
         return 2
-    results = evaluate(paths)
+    try:
+        libraries = {mode: load_library(args.library, mode) for mode in MODES}
+    except LibraryError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    results = evaluate(paths, libraries)
     summary = summarise(results)
     order = [a for a in ("hide", "cut", "chop", "take_down", "put_on_top", "shake", "lay",
                          "push", "uncover", "stir") if a in summary["esec"]["per_action"]]

@@ -52,3 +52,30 @@ def test_evaluate_reports_by_demonstrator_and_not_by_unknown_pause(tmp_path, cap
     text = capsys.readouterr().out
     assert "by demonstrator" in text and "by pause" not in text
 
+
+
+def test_evaluate_takes_another_library_and_refuses_a_missing_one(tmp_path, capsys):
+    """``--library PATH``: the libraries at PATH (a copy of the default ones here: the same
+    outcome); a PATH with no library is one line and exit 2, before any encoding."""
+    import shutil
+
+    from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths
+    evaluate = module("evaluate", os.path.dirname(HERE))
+    recordings = tmp_path / "recordings"
+    recordings.mkdir()
+    built = generate.build("push", "ben", 1)
+    (recordings / "push_ben_1.json").write_text(json.dumps(built.to_json()))
+    stem = tmp_path / "copy" / "library.json"
+    stem.parent.mkdir()
+    for mode, file in library_paths(str(stem)).items():
+        shutil.copy(library_paths(DEFAULT_LIBRARY)[mode], file)
+    summaries = []
+    for extra in ([], ["--library", str(stem)]):
+        out = tmp_path / f"summary{len(summaries)}.json"
+        assert evaluate.main([str(recordings), "--json", str(out), *extra]) == 0
+        summaries.append(json.loads(out.read_text())["results"])
+    assert summaries[0] == summaries[1]
+    capsys.readouterr()
+    assert evaluate.main([str(recordings), "--library", str(tmp_path / "none.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "no such library file" in err[0]
