@@ -1,16 +1,15 @@
-"""Encode every held-out recording and predict it with the default ESEC and SEC libraries.
+"""Encode every held-out recording and predict it with the ESEC and SEC libraries.
 
     .venv/bin/python tests/recordings/evaluate.py OUT_DIR [--json SUMMARY.json] [--commit REV]
         [--library PATH]
 
-Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py), encodes
-it with the project's pipeline (``encode_tracks``), predicts its action causally with the
-default template library (or ``--library PATH``'s, as ``esec study --library`` writes
-them: ``<stem>_esec.json`` and ``<stem>_sec.json``) in ESEC mode (on the chain) and SEC
-mode (on ``esec.sec()``), and
-prints per action correct / wrong / unknown (with the classes the wrong ones were taken
-for), per pause, per speed and per demonstrator where the files say them, the totals,
-and a JSON summary (last line, or to --json).
+Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py),
+encodes it with the project's pipeline (``encode_tracks``), predicts its action causally
+with the default template library (or ``--library PATH``'s, as ``esec study --library``
+writes them: ``<stem>_esec.json`` and ``<stem>_sec.json``) in ESEC mode (on the chain)
+and SEC mode (on ``esec.sec()``), and prints per action correct / wrong / unknown (with
+the classes the wrong ones were taken for), per pause, per speed and per demonstrator
+where the files say them, the totals, and a JSON summary (last line, or to --json).
 
 The code evaluated is whatever ``esec_drake`` imports (the checkout's working tree, with
 any uncommitted edits). ``--commit REV`` evaluates a committed revision instead: it is
@@ -58,9 +57,14 @@ def _label(path: str) -> tuple[str, float | None, float | None, str | None]:
     return action, pause, speed, note.get("demonstrator")
 
 
+def load_libraries(path: str | None = None) -> dict:
+    """{mode: library} of library PATH (None: the default one); LibraryError if missing."""
+    return {mode: load_library(path, mode) for mode in MODES}
+
+
 def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
     """One result per recording: label, chain length, and per mode action/column/t/P."""
-    libraries = libraries or {mode: load_library(None, mode) for mode in MODES}
+    libraries = libraries or load_libraries()
     results = []
     for path in paths:
         action, pause, speed, demonstrator = _label(path)
@@ -200,7 +204,7 @@ def main(argv=None) -> int:
         print(f"error: no *.json recordings in {args.out_dir}", file=sys.stderr)
         return 2
     try:
-        libraries = {mode: load_library(args.library, mode) for mode in MODES}
+        libraries = load_libraries(args.library)
     except LibraryError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

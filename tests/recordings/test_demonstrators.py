@@ -53,7 +53,6 @@ def test_evaluate_reports_by_demonstrator_and_not_by_unknown_pause(tmp_path, cap
     assert "by demonstrator" in text and "by pause" not in text
 
 
-
 def test_evaluate_takes_another_library_and_refuses_a_missing_one(tmp_path, capsys):
     """``--library PATH``: the libraries at PATH (a copy of the default ones here: the same
     outcome); a PATH with no library is one line and exit 2, before any encoding."""
