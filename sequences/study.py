@@ -4,7 +4,7 @@
                [--perception camera|oracle] [--noise-mm SIGMA] [--dropout F]
                [--actions a,b,...] [--jobs 2 | --scheduler local[:N]|ADDRESS] [--out DIR]
                [--library PATH] [--build-library] [--alignment warped|columns]
-               [--ratio R] [--sweep] [--shifted]
+               [--ratio R] [--modes esec,sec[,hmm]] [--sweep] [--shifted]
 
 (also ``python -m sequences.study``).
 
@@ -17,17 +17,21 @@ that cannot be reached: exit status 2 and one line, before anything is simulated
 
 Every action of ``esec_drake.block_world.actions.ACTIONS`` (or the ``--actions`` given) is
 simulated in ``--variants`` evaluation variants, ids ``seed * 100000 + 0 .. N-1``, and
-each chain is predicted against the template libraries in both modes (ESEC and SEC).
+each chain is predicted in every mode of ``--modes``: against the template libraries
+(``esec`` and ``sec``, the default) and, with ``hmm``, by the HMM baseline
+(``esec_drake.prediction.hmm_core``: one hidden Markov model per class over the
+per-frame relation states).
 
-Libraries: ``--library PATH`` names a pair of ``esec-library/1`` files, one per mode,
-``<stem>_esec.json`` and ``<stem>_sec.json`` where the stem is PATH without ``.json``
-(and without a trailing ``_esec`` / ``_sec``); a directory PATH stands for
-``PATH/block_world.json``. The default PATH is the committed
-``libraries/block_world.json``, i.e. ``libraries/block_world_esec.json`` and
-``libraries/block_world_sec.json``. ``--build-library`` first simulates the training
+Libraries: ``--library PATH`` names one file per mode, ``<stem>_esec.json``,
+``<stem>_sec.json`` (``esec-library/1``) and ``<stem>_hmm.json`` (``esec-hmm/1``), where
+the stem is PATH without ``.json`` (and without a trailing ``_esec`` / ``_sec`` /
+``_hmm``); a directory PATH stands for ``PATH/block_world.json``. The default PATH is the
+committed ``libraries/block_world.json``, i.e. ``libraries/block_world_esec.json``,
+``_sec.json`` and ``_hmm.json``. ``--build-library`` first simulates the training
 variants (ids ``50000 + seed * 100000 + 0 .. T-1``, never evaluated) with the geometry
-oracle, calibrates both libraries (``predictor_core.calibrate``, every training chain a
-template, ``--alignment`` and ``--ratio`` as given) and writes them there.
+oracle, builds the library of every mode of ``--modes`` (``predictor_core.calibrate``,
+every training chain a template, ``--alignment`` and ``--ratio`` as given;
+``hmm_core.train`` for the HMM) and writes them there.
 
 Chains are cached as ``esec/1`` JSON under
 ``DIR/chains/<perception>-s<sigma mm>-d<dropout>/<action>-<variant>.json`` and re-used
@@ -49,8 +53,8 @@ chain prefix is unique among all evaluated chains of the other actions
 prediction is an error: it stays in every accuracy denominator.
 
 Writes ``DIR/results.json`` (trials and summary), prints a per-action table and plots
-``DIR/figure3a_P.png``, ``DIR/figure1d_times.png``, ``DIR/confusion_esec.png``,
-``DIR/confusion_sec.png``. ``--sweep`` instead runs the camera at sigma = 0, 1, 2, 4 mm
+``DIR/figure3a_P.png``, ``DIR/figure1d_times.png`` and ``DIR/confusion_<mode>.png`` for
+every mode. ``--sweep`` instead runs the camera at sigma = 0, 1, 2, 4 mm
 and at 2 mm with 5 % pixel dropout and writes ``DIR/sweep.json`` with a table of accuracy
 and median P per mode.
 
@@ -85,6 +89,7 @@ from esec_drake.cli.common import (
 )
 from esec_drake.output_files import write_json
 from esec_drake.prediction.library import (
+    ALL_MODES,
     DEFAULT_LIBRARY,
     LibraryError,
     library_paths,
@@ -94,7 +99,7 @@ from esec_drake.prediction.library import (
 from esec_drake.prediction.predictor_core import ALIGNMENTS, MODES
 from esec_drake.study.chain_cache import ChainSource, StudyFailed, key_differences
 from esec_drake.study.metrics import evaluate, summarise
-from esec_drake.study.plots import write_plots
+from esec_drake.study.plots import plot_names, write_plots
 from esec_drake.study.reports import format_shifted, format_sweep, format_table, table1_text
 from esec_drake.study.variants import available_actions, eval_variants, train_variants
 
@@ -156,6 +161,9 @@ def parser() -> CommandParser:
                    help="the libraries' distance ratio: every other class at least this "
                         "many times as far from 100 %% similar as the leading class, plus "
                         f"the calibrated gap (default {RATIO:g}; 1: the gap alone)")
+    p.add_argument("--modes", default=",".join(MODES), metavar="esec,sec[,hmm]",
+                   help="how the chains are predicted, comma-separated: esec and sec (the "
+                        "template libraries), hmm (the HMM baseline); default esec,sec")
     p.add_argument("--shifted", action="store_true",
                    help="timing-shifted evaluation: libraries from 'train' timing variants, "
                         "evaluated in range and on 'shifted' timings -> shifted.json")
@@ -200,6 +208,12 @@ def check_args(args) -> list[str]:
             parse_scheduler(args.scheduler)
         except SchedulerError as e:
             raise BadInput(f"--scheduler: {e}") from None
+    modes = [m.strip() for m in str(args.modes).split(",") if m.strip()]
+    bad = [m for m in modes if m not in ALL_MODES]
+    if not modes or bad:
+        raise BadInput(f"--modes: {'unknown mode ' + repr(bad[0]) if bad else 'give at least one'}"
+                       f"; valid: {', '.join(ALL_MODES)}")
+    args.modes = [m for m in ALL_MODES if m in modes]
     out_folder(args.out)
     if args.jobs > MAX_JOBS:
         raise BadInput(f"--jobs must be in 1..{MAX_JOBS}, got {args.jobs}")
@@ -207,17 +221,18 @@ def check_args(args) -> list[str]:
     if os.path.exists(chains) and not os.path.isdir(chains):
         raise BadInput(f"--out: {chains} (the chain cache) is not a directory")
     outputs = Outputs()
-    for name in ("results.json", "sweep.json", "shifted.json", "figure3a_P.png",
-                 "figure1d_times.png", "confusion_esec.png", "confusion_sec.png"):
+    for name in ("results.json", "sweep.json", "shifted.json", *plot_names(args.modes)):
         outputs.add(os.path.join(args.out, name), "--out")
     if args.build_library:
-        for path in library_paths(args.library).values():
+        for path in library_paths(args.library, args.modes).values():
             outputs.add(path, "--library")
     return actions
 
 
 def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
-    """Simulate the training variants with the oracle, calibrate both modes, write them."""
+    """Simulate the training variants with the oracle, build the library of every mode,
+    write them."""
+    from esec_drake.prediction.hmm_core import FOLDS, train
     from esec_drake.prediction.predictor_core import calibrate
     variants = train_variants(args.seed, args.train)
     chains = source.chains(actions, variants, "oracle", label="training (oracle)")
@@ -225,18 +240,24 @@ def build_libraries(source: ChainSource, args, actions: list[str]) -> dict:
             "perception": "oracle", "actions": actions, "seed": args.seed,
             "train_variants": [variants[0], variants[-1]], "train_per_class": args.train,
             "chain_key": source.library_key()}
-    libraries, files = {}, library_paths(args.library)
-    for mode in MODES:
+    libraries, files = {}, library_paths(args.library, args.modes)
+    for mode in args.modes:
         start = time.perf_counter()
-        libraries[mode] = calibrate(chains, mode, args.train, args.seed, meta,
-                                    neighbours=NEIGHBOURS, error_cost=ERROR_COST,
-                                    alignment=args.alignment, ratio=args.ratio)
-        save_library(libraries[mode], files[mode])
-        cal = libraries[mode].meta.get("calibration", {})
-        print(f"{mode.upper()} library ({args.alignment}, ratio {args.ratio:g}): "
-              f"high {libraries[mode].high:g}, gap {libraries[mode].gap:g}, "
-              f"{cal.get('errors', '?')} training errors, {cal.get('unknown', '?')} unknown "
-              f"({time.perf_counter() - start:.1f} s) -> {files[mode]}")
+        if mode == "hmm":
+            log.info("HMM: fitting %d x %d models for the calibration, then %d (about a "
+                     "minute per 500 training chains)", FOLDS, len(chains), len(chains))
+            lib = train(chains, args.seed, meta, error_cost=ERROR_COST)
+            rule = f"margin {lib.margin:.3g} nats"
+        else:
+            lib = calibrate(chains, mode, args.train, args.seed, meta, neighbours=NEIGHBOURS,
+                            error_cost=ERROR_COST, alignment=args.alignment, ratio=args.ratio)
+            rule = f"({args.alignment}, ratio {args.ratio:g}): high {lib.high:g}, gap {lib.gap:g}"
+        libraries[mode] = lib
+        save_library(lib, files[mode])
+        cal = lib.meta.get("calibration", {})
+        print(f"{mode.upper()} library {rule}, {cal.get('errors', '?')} training errors, "
+              f"{cal.get('unknown', '?')} unknown ({time.perf_counter() - start:.1f} s) "
+              f"-> {files[mode]}")
     return libraries
 
 
@@ -248,7 +269,7 @@ def warn_other_inputs(libraries: dict, files: dict, current: dict) -> None:
         recorded = lib.meta.get("chain_key")
         differ[mode] = (["no chain_key recorded"] if recorded is None
                         else key_differences(recorded, current))
-    bad = [m for m in MODES if differ.get(m)]
+    bad = [m for m in libraries if differ.get(m)]
     if not bad:
         return
     shown = differ[bad[0]][:3] + (["..."] if len(differ[bad[0]]) > 3 else [])
@@ -260,14 +281,15 @@ def warn_other_inputs(libraries: dict, files: dict, current: dict) -> None:
 def get_libraries(source: ChainSource, args, actions: list[str]) -> dict:
     if args.build_library:
         return build_libraries(source, args, actions)
-    libraries = {mode: load_library(args.library, mode) for mode in MODES}
+    libraries = {mode: load_library(args.library, mode) for mode in args.modes}
+    files = library_paths(args.library, args.modes)
     for mode, lib in libraries.items():
         missing = [a for a in actions if a not in lib.classes]
         if missing:
             raise BadInput(
-                f"{library_paths(args.library)[mode]}: no class {missing[0]!r} (classes: "
+                f"{files[mode]}: no class {missing[0]!r} (classes: "
                 f"{', '.join(lib.classes)}); rebuild it with --build-library")
-    warn_other_inputs(libraries, library_paths(args.library), source.library_key())
+    warn_other_inputs(libraries, files, source.library_key())
     return libraries
 
 
@@ -276,17 +298,23 @@ def _config(args, actions, libraries, perception, sigma_mm, dropout) -> dict:
     return {"actions": actions, "variants": args.variants,
             "variant_ids": [variants[0], variants[-1]], "seed": args.seed,
             "perception": perception, "noise_mm": sigma_mm, "dropout": dropout,
-            "library": {m: library_paths(args.library)[m] for m in MODES},
-            "thresholds": {m: {"high": libraries[m].high, "low": libraries[m].low,
-                               "gap": libraries[m].gap, "ratio": libraries[m].ratio,
-                               "alignment": libraries[m].alignment} for m in MODES},
-            "library_classes": list(libraries["esec"].classes)}
+            "modes": list(libraries),
+            "library": library_paths(args.library, list(libraries)),
+            "thresholds": {m: _thresholds(lib) for m, lib in libraries.items()},
+            "library_classes": list(next(iter(libraries.values())).classes)}
+
+
+def _thresholds(library) -> dict:
+    if library.mode == "hmm":
+        return {"margin": library.margin}
+    return {"high": library.high, "low": library.low, "gap": library.gap,
+            "ratio": library.ratio, "alignment": library.alignment}
 
 
 def score(chains, variants, actions, libraries):
     """The trials of ``chains`` against the libraries, and their summary."""
     trials = evaluate(chains, variants, libraries)
-    return trials, summarise(trials, actions, {m: libraries[m].classes for m in MODES})
+    return trials, summarise(trials, actions, {m: lib.classes for m, lib in libraries.items()})
 
 
 def run_study(source, args, actions, libraries, perception, sigma_mm, dropout, label=""):
@@ -318,8 +346,10 @@ def run(args) -> dict:
     print(f"\n{len(actions)} actions x {args.variants} variants, {args.perception}{noise}; "
           f"P and columns are medians (columns 0-based)")
     print(format_table(summary))
-    print()
-    print(table1_text(summary))
+    table1 = table1_text(summary)
+    if table1:
+        print()
+        print(table1)
     for p in write_plots(trials, summary, args.out):
         wrote(p, "a figure")
     wrote(path, f"the trials and the summary ({summary['wall_time_s']:.1f} s)")

@@ -1,19 +1,20 @@
 """Per-trial records and the study's summary: accuracy, predictive power P, timing
 against the oracle limit, and the confusion matrices.
 
-A trial is one chain predicted in one mode (ESEC or SEC). ``t_pred`` = time of the
-deciding column minus the time of the chain's first column (the hand's first
-appearance); ``P = (1 - t_pred / tot) * 100`` for a correct prediction, null otherwise;
-``oracle_column`` = the earliest column where the trial's chain prefix is unique among
-all evaluated chains of the other actions (``predictor_core.oracle_columns``; SEC chains
-in SEC mode). A wrong or missing prediction is an error: it stays in every accuracy
-denominator.
+A trial is one chain predicted in one mode (ESEC, SEC, or the HMM baseline). ``t_pred``
+= time of the deciding column (the HMM's: of the deciding frame) minus the time of the
+chain's first column (the hand's first appearance); ``P = (1 - t_pred / tot) * 100`` for
+a correct prediction, null otherwise; ``oracle_column`` = the earliest column where the
+trial's chain prefix is unique among all evaluated chains of the other actions
+(``predictor_core.oracle_columns``; SEC chains in SEC mode, the ESEC's for the HMM, whose
+``prediction_column`` is the chain column in effect at its deciding frame). A wrong or
+missing prediction is an error: it stays in every accuracy denominator.
 """
 from __future__ import annotations
 
 import statistics
 
-from esec_drake.prediction.predictor_core import MODES, predictive_power
+from esec_drake.prediction.predictor_core import predictive_power
 
 UNKNOWN = "unknown"
 
@@ -41,17 +42,25 @@ def _round(x, digits: int = 6):
 
 def evaluate(chains: dict, variants: list[int], libraries: dict) -> list[dict]:
     """Trials (one per action, variant and mode) of ``chains`` {action: [Esec]} against
-    ``libraries`` {mode: TemplateLibrary}; oracle columns over all of ``chains``."""
+    ``libraries`` {mode: TemplateLibrary or HmmLibrary}, in the libraries' order; oracle
+    columns over all of ``chains``."""
     from esec_drake.prediction.predictor_core import oracle_columns, predict
     trials = []
-    for mode in MODES:
-        library = libraries[mode]
-        oracle = oracle_columns(chains, mode)
+    oracles = {}
+    for mode, library in libraries.items():
+        chain_mode = "sec" if mode == "sec" else "esec"
+        if chain_mode not in oracles:
+            oracles[chain_mode] = oracle_columns(chains, chain_mode)
         for action, esecs in chains.items():
             for i, (variant, esec) in enumerate(zip(variants, esecs)):
-                chain = esec.sec() if mode == "sec" else esec
-                trials.append(trial_record(action, variant, mode, esec,
-                                           predict(library, chain), oracle[(action, i)]))
+                if mode == "sec":
+                    prediction = predict(library, esec.sec())
+                elif mode == "esec":
+                    prediction = predict(library, esec)
+                else:
+                    prediction = library.predict(esec)
+                trials.append(trial_record(action, variant, mode, esec, prediction,
+                                           oracles[chain_mode][(action, i)]))
     return trials
 
 
@@ -116,24 +125,34 @@ def confusion(trials: list[dict], actions: list[str], classes=()) -> dict:
     return {"true": list(actions), "predicted": predicted, "counts": counts}
 
 
+def _p_at_least(per_action: dict, first: str, second: str, strict: bool = False) -> dict:
+    """Per action: ``first``'s median P at least (``strict``: above) ``second``'s; a mode
+    with no correct trial has no P (it loses, and the other wins)."""
+    out = {}
+    for a, s in per_action.items():
+        p, q = s[first]["median_P"], s[second]["median_P"]
+        out[a] = p is not None and (q is None or (p > q if strict else p >= q - 1e-9))
+    return out
+
+
 def summarise(trials: list[dict], actions: list[str] | None = None,
               classes: dict | None = None) -> dict:
-    """The study's summary: per action and overall, per mode (see ``mode_stats``), the
-    confusion matrices and the checks against the issue's targets."""
+    """The study's summary: per action and overall, per mode of the trials (see
+    ``mode_stats``), the confusion matrices and the checks against the issues' targets
+    (ESEC's median P at least SEC's and above the HMM's, per action, where both ran)."""
     actions = actions or list(dict.fromkeys(t["action"] for t in trials))
+    modes = list(dict.fromkeys(t["mode"] for t in trials))
     classes = classes or {}
     by = lambda mode, action=None: [t for t in trials if t["mode"] == mode
                                     and (action is None or t["action"] == action)]
-    per_action = {a: {m: mode_stats(by(m, a)) for m in MODES} for a in actions}
-    overall = {m: mode_stats(by(m)) for m in MODES}
-    p_order = {a: (per_action[a]["esec"]["median_P"], per_action[a]["sec"]["median_P"])
-               for a in actions}
-    checks = {
-        "esec_median_P_ge_sec": {a: (e is not None and (s is None or e >= s - 1e-9))
-                                 for a, (e, s) in p_order.items()},
-        "later_share_le_10pct": {m: overall[m]["later_share"] is not None
-                                 and overall[m]["later_share"] <= 0.10 for m in MODES},
-    }
-    return {"per_action": per_action, "overall": overall,
-            "confusion": {m: confusion(by(m), actions, classes.get(m, ())) for m in MODES},
+    per_action = {a: {m: mode_stats(by(m, a)) for m in modes} for a in actions}
+    overall = {m: mode_stats(by(m)) for m in modes}
+    checks = {"later_share_le_10pct": {m: overall[m]["later_share"] is not None
+                                       and overall[m]["later_share"] <= 0.10 for m in modes}}
+    if {"esec", "sec"} <= set(modes):
+        checks["esec_median_P_ge_sec"] = _p_at_least(per_action, "esec", "sec")
+    if {"esec", "hmm"} <= set(modes):
+        checks["esec_median_P_gt_hmm"] = _p_at_least(per_action, "esec", "hmm", strict=True)
+    return {"modes": modes, "per_action": per_action, "overall": overall,
+            "confusion": {m: confusion(by(m), actions, classes.get(m, ())) for m in modes},
             "checks": checks}

@@ -6,7 +6,11 @@ from __future__ import annotations
 import os
 
 from esec_drake.output_files import save_figure
-from esec_drake.prediction.predictor_core import MODES
+
+# Each mode's colour (and colour map of its confusion matrix); the bars and points of
+# Figure 3A and 1D are drawn in this order
+COLOURS = {"esec": ("tab:red", "Reds"), "sec": ("tab:blue", "Blues"),
+           "hmm": ("tab:green", "Greens")}
 
 
 def _pyplot():
@@ -16,23 +20,31 @@ def _pyplot():
     return plt
 
 
+def _modes(summary: dict) -> list[str]:
+    present = summary.get("modes") or list(summary["overall"])
+    return [m for m in COLOURS if m in present]
+
+
 def plot_figure3a(trials: list[dict], summary: dict, path: str) -> None:
-    """Median P per action, ESEC (red) and SEC (blue) side by side, rank-ordered by the
-    ESEC median, with every correct trial's P as a point."""
+    """Median P per action, the modes side by side (ESEC red, SEC blue, HMM green),
+    rank-ordered by the first mode's median, with every correct trial's P as a point."""
     import numpy as np
     plt = _pyplot()
     per = summary["per_action"]
-    key = lambda a: -(per[a]["esec"]["median_P"] if per[a]["esec"]["median_P"] is not None else -1e9)
-    actions = sorted(per, key=key)
+    modes = _modes(summary)
+    first = lambda a: per[a][modes[0]]["median_P"]
+    actions = sorted(per, key=lambda a: -(first(a) if first(a) is not None else -1e9))
     x = np.arange(len(actions))
+    width = 0.76 / len(modes)
     fig, ax = plt.subplots(figsize=(max(5.0, 1.0 * len(actions) + 2), 4.2))
     rng = np.random.default_rng(0)
-    for shift, mode, colour in ((-0.2, "esec", "tab:red"), (0.2, "sec", "tab:blue")):
+    for k, mode in enumerate(modes):
+        shift, colour = (k - (len(modes) - 1) / 2) * width, COLOURS[mode][0]
         med = [per[a][mode]["median_P"] or 0.0 for a in actions]
-        ax.bar(x + shift, med, width=0.38, color=colour, alpha=0.55, label=mode.upper())
+        ax.bar(x + shift, med, width=width, color=colour, alpha=0.55, label=mode.upper())
         for i, a in enumerate(actions):
             ps = [t["P"] for t in trials if t["action"] == a and t["mode"] == mode and t["P"] is not None]
-            ax.scatter(x[i] + shift + rng.uniform(-0.12, 0.12, len(ps)), ps, s=6,
+            ax.scatter(x[i] + shift + rng.uniform(-0.3, 0.3, len(ps)) * width, ps, s=6,
                        color=colour, edgecolor="black", linewidth=0.2, zorder=3)
     ax.set_xticks(x, actions, rotation=30, ha="right")
     ax.set_ylabel("predictive power P [%]")
@@ -46,7 +58,8 @@ def plot_figure3a(trials: list[dict], summary: dict, path: str) -> None:
 
 def plot_figure1d(trials: list[dict], path: str) -> None:
     """Prediction time vs total time, one panel per action: ESEC red dots, SEC open blue
-    circles (correct predictions), crosses for wrong ones; the dashed line is t = Tot."""
+    circles, HMM green squares (correct predictions), crosses for wrong ones; the dashed
+    line is t = Tot."""
     import numpy as np
     plt = _pyplot()
     actions = list(dict.fromkeys(t["action"] for t in trials))
@@ -56,14 +69,15 @@ def plot_figure1d(trials: list[dict], path: str) -> None:
     for ax, action in zip(axes.flat, actions):
         mine = [t for t in trials if t["action"] == action and t["tot"] is not None]
         # SEC as open blue circles under filled red ESEC dots: equal moments stay visible
-        for mode, colour, size in (("sec", "tab:blue", 26), ("esec", "tab:red", 9)):
-            for ok, marker in ((True, "o"), (False, "x")):
+        for mode, size, shape in (("hmm", 16, "s"), ("sec", 26, "o"), ("esec", 9, "o")):
+            colour = COLOURS[mode][0]
+            for ok, marker in ((True, shape), (False, "x")):
                 pts = [(t["tot"], t["t_pred"]) for t in mine if t["mode"] == mode
                        and t["t_pred"] is not None and t["correct"] == ok]
                 if not pts:
                     continue
                 tot, tp = zip(*pts)
-                style = ({"facecolors": "none", "edgecolors": colour} if mode == "sec" and ok
+                style = ({"facecolors": "none", "edgecolors": colour} if mode != "esec" and ok
                          else {"color": colour})
                 ax.scatter(tot, tp, s=size, marker=marker, linewidths=0.8,
                            label=f"{mode.upper()}{'' if ok else ' wrong'}", **style)
@@ -86,13 +100,13 @@ def plot_figure1d(trials: list[dict], path: str) -> None:
 
 
 def plot_confusion(matrix: dict, mode: str, path: str) -> None:
-    """A confusion matrix (``metrics.confusion``) as a heat map: ESEC red, SEC blue."""
+    """A confusion matrix (``metrics.confusion``) as a heat map in the mode's colours."""
     import numpy as np
     plt = _pyplot()
     counts = np.array(matrix["counts"])
     fig, ax = plt.subplots(figsize=(1.0 + 0.6 * len(matrix["predicted"]),
                                     1.2 + 0.5 * len(matrix["true"])))
-    ax.imshow(counts, cmap="Reds" if mode == "esec" else "Blues", vmin=0)
+    ax.imshow(counts, cmap=COLOURS[mode][1], vmin=0)
     ax.set_xticks(range(len(matrix["predicted"])), matrix["predicted"], rotation=45, ha="right")
     ax.set_yticks(range(len(matrix["true"])), matrix["true"])
     top = counts.max() if counts.size else 0
@@ -109,12 +123,18 @@ def plot_confusion(matrix: dict, mode: str, path: str) -> None:
     plt.close(fig)
 
 
+def plot_names(modes) -> list[str]:
+    """The file names of a study's figures with ``modes``."""
+    return ["figure3a_P.png", "figure1d_times.png", *(f"confusion_{m}.png" for m in modes)]
+
+
 def write_plots(trials: list[dict], summary: dict, out: str) -> list[str]:
-    """The four figures of a study in folder ``out``; returns their paths."""
-    paths = [os.path.join(out, n) for n in ("figure3a_P.png", "figure1d_times.png",
-                                            "confusion_esec.png", "confusion_sec.png")]
+    """The figures of a study in folder ``out`` (Figure 3A, Figure 1D, a confusion matrix
+    per mode); returns their paths."""
+    modes = _modes(summary)
+    paths = [os.path.join(out, n) for n in plot_names(modes)]
     plot_figure3a(trials, summary, paths[0])
     plot_figure1d(trials, paths[1])
-    for mode, path in zip(MODES, paths[2:]):
+    for mode, path in zip(modes, paths[2:]):
         plot_confusion(summary["confusion"][mode], mode, path)
     return paths

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 
-from esec_drake.prediction.predictor_core import MODES
-
 
 def _pct(x):
     return "   -  " if x is None else f"{100 * x:5.1f}%"
@@ -31,39 +29,61 @@ def _late(stats) -> str:
     return f"{text}; {stats['unknown']} never predicted"
 
 
+def _modes(summary: dict) -> list[str]:
+    """The modes of a summary, in the study's order (old summaries: their keys)."""
+    return summary.get("modes") or list(summary["overall"])
+
+
+# The per-action table's statistics: (heading, width, cell of a mode's stats)
+_STATS = (("acc", 8, lambda s: _pct(s["accuracy"])),
+          ("P", 6, lambda s: _num(s["median_P"])),
+          ("col {}/oracle", 15, _cols),
+          ("later", 10, lambda s: _pct(s["later_share"])))
+# The summary's checks, as a line each: (key, holds for all, fails for some)
+_CHECKS = (("esec_median_P_ge_sec", "ESEC median P >= SEC median P for every action",
+            "ESEC median P < SEC median P (or no ESEC P) for: {}"),
+           ("esec_median_P_gt_hmm", "ESEC median P > HMM median P for every action",
+            "ESEC median P <= HMM median P (or no ESEC P) for: {}"))
+
+
+def _heading(name: str, mode: str) -> str:
+    return name.format(mode.upper()) if "{}" in name else f"{name} {mode.upper()}"
+
+
 def format_table(summary: dict) -> str:
     """The per-action table: accuracy, median P, median prediction vs oracle column and
-    the share of trials later than the oracle, ESEC beside SEC."""
-    head = (f"{'action':<12} {'n':>4}  {'acc ESEC':>8} {'acc SEC':>8}  {'P ESEC':>6} "
-            f"{'P SEC':>6}  {'col ESEC/oracle':>15} {'col SEC/oracle':>15}  "
-            f"{'later ESEC':>10} {'later SEC':>10}")
+    the share of trials later than the oracle, the modes side by side."""
+    modes = _modes(summary)
+    head = f"{'action':<12} {'n':>4}" + "".join(
+        "  " + " ".join(f"{_heading(name, m):>{w}}" for m in modes) for name, w, _ in _STATS)
     lines = [head, "-" * len(head)]
     rows = list(summary["per_action"].items()) + [("all", summary["overall"])]
     for name, s in rows:
-        e, c = s["esec"], s["sec"]
         if name == "all":
             lines.append("-" * len(head))
-        lines.append(
-            f"{name:<12} {e['trials']:>4}  {_pct(e['accuracy']):>8} {_pct(c['accuracy']):>8}  "
-            f"{_num(e['median_P']):>6} {_num(c['median_P']):>6}  {_cols(e):>15} {_cols(c):>15}  "
-            f"{_pct(e['later_share']):>10} {_pct(c['later_share']):>10}")
+        lines.append(f"{name:<12} {s[modes[0]]['trials']:>4}" + "".join(
+            "  " + " ".join(f"{cell(s[m]):>{w}}" for m in modes) for _, w, cell in _STATS))
     o = summary["overall"]
-    for m in MODES:
+    for m in modes:
         s = o[m]
         lines.append(f"{m.upper():>4}: {s['correct']}/{s['trials']} correct, {s['wrong']} wrong, "
                      f"{s['unknown']} unknown; later than the oracle in {s['later']} "
                      f"({_late(s)}), "
                      f"earlier in {s['earlier']}")
-    bad = [a for a, ok in summary["checks"]["esec_median_P_ge_sec"].items() if not ok]
-    lines.append("ESEC median P >= SEC median P for every action" if not bad else
-                 f"ESEC median P < SEC median P (or no ESEC P) for: {', '.join(bad)}")
+    for key, holds, fails in _CHECKS:
+        if key in summary["checks"]:
+            bad = [a for a, ok in summary["checks"][key].items() if not ok]
+            lines.append(fails.format(", ".join(bad)) if bad else holds)
     return "\n".join(lines)
 
 
 def table1_text(summary: dict) -> str:
     """Our median durations and prediction moments beside the paper's Table 1 (seconds;
-    the paper's numbers are means, with standard deviations)."""
+    the paper's numbers are means, with standard deviations); empty without both
+    the ESEC and the SEC trials."""
     from esec_drake.resources import reference_file
+    if not {"esec", "sec"} <= set(_modes(summary)):
+        return ""
     with open(reference_file("paper_tables.json")) as f:
         paper = json.load(f)["table1_human_demonstration"]
     per = summary["per_action"]
@@ -81,17 +101,18 @@ def table1_text(summary: dict) -> str:
 
 def format_sweep(levels: list[dict]) -> str:
     """The noise sweep's table: accuracy, median P and the share later than the oracle
-    per camera noise level, ESEC beside SEC."""
-    head = (f"{'camera noise':<22} {'acc ESEC':>8} {'acc SEC':>8}  {'P ESEC':>6} {'P SEC':>6}  "
-            f"{'later ESEC':>10} {'later SEC':>10}")
+    per camera noise level, the modes side by side."""
+    modes = list(levels[0]["overall"]) if levels else ["esec", "sec"]
+    stats = [stat for stat in _STATS if stat[0] != "col {}/oracle"]
+    head = f"{'camera noise':<22}" + "".join(
+        "  " + " ".join(f"{_heading(name, m):>{w}}" for m in modes) for name, w, _ in stats)
     lines = [head, "-" * len(head)]
     for lv in levels:
         name = f"sigma {lv['sigma_mm']:g} mm" + (f" + {100 * lv['dropout']:g}% dropout"
                                                   if lv["dropout"] else "")
-        e, s = lv["overall"]["esec"], lv["overall"]["sec"]
-        lines.append(f"{name:<22} {_pct(e['accuracy']):>8} {_pct(s['accuracy']):>8}  "
-                     f"{_num(e['median_P']):>6} {_num(s['median_P']):>6}  "
-                     f"{_pct(e['later_share']):>10} {_pct(s['later_share']):>10}")
+        lines.append(f"{name:<22}" + "".join(
+            "  " + " ".join(f"{cell(lv['overall'][m]):>{w}}" for m in modes)
+            for _, w, cell in stats))
     return "\n".join(lines)
 
 
@@ -103,7 +124,7 @@ def format_shifted(regimes: dict) -> str:
             f"{'median P':>8} {'later':>7}")
     lines = [head, "-" * len(head)]
     for name, summary in regimes.items():
-        for mode in ("esec", "sec"):
+        for mode in _modes(summary):
             s = summary["overall"][mode]
             n = s["trials"] or 1
             lines.append(f"{name:<22} {mode.upper():<5} {_pct(s['accuracy']):>8} "

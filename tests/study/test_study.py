@@ -18,6 +18,7 @@ from esec_drake.cli.study import main
 from esec_drake.cli.study import parser as study_parser
 from esec_drake.event_chain.port_types import Esec, EsecColumn
 from esec_drake.event_chain.relation_params import RelationParams
+from esec_drake.prediction.hmm_core import HmmLibrary
 from esec_drake.prediction.library import DEFAULT_LIBRARY, library_paths, save_library
 from esec_drake.prediction.predictor_core import (
     Prediction,
@@ -43,9 +44,9 @@ def touch(variant=0):
                                choreography=dataclasses.replace(act.choreography, grasps=()))
 
 
-def check_trial(t):
+def check_trial(t, modes=("esec", "sec")):
     assert TRIAL_KEYS <= set(t)
-    assert t["mode"] in ("esec", "sec")
+    assert t["mode"] in modes
     assert t["correct"] == (t["predicted"] == t["action"])
     if t["correct"]:
         assert t["P"] == pytest.approx((1 - t["t_pred"] / t["tot"]) * 100, abs=1e-4)
@@ -228,6 +229,42 @@ def test_two_classes_predict_and_oracle(tmp_path, monkeypatch, capsys):
     assert sum(map(sum, conf["counts"])) == 4
 
 
+def test_the_hmm_baseline_beside_esec_and_sec(tmp_path, monkeypatch, capsys):
+    """--modes esec,sec,hmm: the HMM's library is built and saved beside the others, its
+    trials carry mode "hmm" and the ESEC's oracle column, and the table, the checks and
+    the figures have its column."""
+    monkeypatch.setitem(bwa.ACTIONS, "touch", touch)
+    lib, out = tmp_path / "bw.json", tmp_path / "out"
+    assert main(["--actions", "hide,touch", "--variants", "2", "--train", "4",
+                 "--build-library", "--library", str(lib), "--out", str(out),
+                 "--jobs", "1", "--perception", "oracle", "--modes", "esec,sec,hmm"]) == 0
+    printed = capsys.readouterr()
+    assert "acc HMM" in printed.out and "HMM library margin" in printed.out
+    assert "ESEC median P > HMM median P" in printed.out or "HMM median P (or" in printed.out
+    assert HmmLibrary.load(tmp_path / "bw_hmm.json").classes == ("hide", "touch")
+    data = json.loads((out / "results.json").read_text())
+    trials = data["trials"]
+    assert [t["mode"] for t in trials].count("hmm") == 4 and len(trials) == 12
+    for t in trials:
+        check_trial(t, modes=("esec", "sec", "hmm"))
+    by = {(t["mode"], t["action"], t["variant"]): t for t in trials}
+    for (mode, action, variant), t in by.items():
+        if mode == "hmm":
+            assert t["oracle_column"] == by[("esec", action, variant)]["oracle_column"]
+            assert t["predicted"] == "unknown" or 0 <= t["prediction_column"] < t["columns"]
+    s = data["summary"]
+    assert s["modes"] == ["esec", "sec", "hmm"] and "esec_median_P_gt_hmm" in s["checks"]
+    assert s["config"]["thresholds"]["hmm"]["margin"] > 0
+    for name in PLOTS + ("confusion_hmm.png",):
+        assert (out / name).stat().st_size > 1000
+    # the libraries are read back: the same trials without rebuilding
+    assert main(["--actions", "hide,touch", "--variants", "2", "--library", str(lib),
+                 "--out", str(out), "--jobs", "1", "--perception", "oracle",
+                 "--modes", "hmm"]) == 0
+    again = json.loads((out / "results.json").read_text())["trials"]
+    assert again == [t for t in trials if t["mode"] == "hmm"]
+
+
 # ----------------------------------------------------------------------------- summary
 
 def T(action, predicted, mode="esec", column=None, oracle=2, t_pred=None, tot=10.0):
@@ -263,10 +300,16 @@ def test_summary_keeps_wrong_and_unknown_in_the_denominator():
 
 
 def test_all_wrong_is_zero_accuracy_not_dropped():
-    s = summarise([T("push", "hide", column=1, t_pred=1.0) for _ in range(3)])
+    s = summarise([T("push", "hide", column=1, t_pred=1.0) for _ in range(3)]
+                  + [T("push", "push", mode=m, column=1, t_pred=1.0) for m in ("sec", "hmm")])
     e = s["overall"]["esec"]
     assert e["accuracy"] == 0.0 and e["trials"] == 3 and e["median_P"] is None
     assert s["checks"]["esec_median_P_ge_sec"] == {"push": False}
+    assert s["checks"]["esec_median_P_gt_hmm"] == {"push": False}
+    assert s["modes"] == ["esec", "sec", "hmm"]
+    # a check needs both of its modes: ESEC alone has neither
+    assert set(summarise([T("push", "push", column=1, t_pred=1.0)])["checks"]) \
+        == {"later_share_le_10pct"}
 
 
 def chain(t0=5.0, k=4, tot=10.0):
@@ -300,7 +343,11 @@ def test_paths_and_bad_options(tmp_path, capsys):
                        (["--noise-mm", "2", "--perception", "oracle"], "--perception camera"),
                        (["--perception", "lidar"], "lidar"),
                        (["--library", str(tmp_path / "none.json"), "--actions", "hide"],
-                        "no such library")]:
+                        "no such library"),
+                       (["--modes", "esec,lstm"], "'lstm'"),
+                       (["--modes", ","], "--modes"),
+                       (["--modes", "hmm", "--library", str(tmp_path / "x.json"),
+                         "--actions", "hide"], "--modes hmm")]:
         assert main(argv + ["--out", str(tmp_path / "o")]) == 2
         err = capsys.readouterr().err.strip()
         assert err.startswith(f"{study_parser().prog}: error: ") and "\n" not in err
