@@ -1,13 +1,14 @@
 """Encode every held-out recording and predict it with the ESEC and SEC libraries.
 
     .venv/bin/python tests/recordings/evaluate.py OUT_DIR [--json SUMMARY.json] [--commit REV]
-        [--library PATH]
+        [--library PATH] [--modes esec,sec[,hmm]]
 
 Reads every ``*.json`` tracks file in OUT_DIR (as written by make_recordings.py),
 encodes it with the project's pipeline (``encode_tracks``), predicts its action causally
 with the default template library (or ``--library PATH``'s, as ``esec study --library``
-writes them: ``<stem>_esec.json`` and ``<stem>_sec.json``) in ESEC mode (on the chain)
-and SEC mode (on ``esec.sec()``), and prints per action correct / wrong / unknown (with
+writes them: ``<stem>_esec.json``, ``<stem>_sec.json``, ``<stem>_hmm.json``) in ESEC
+mode (on the chain), SEC mode (on ``esec.sec()``) and, with ``--modes ...,hmm``, by the
+HMM baseline, and prints per action correct / wrong / unknown (with
 the classes the wrong ones were taken for), per pause, per speed and per demonstrator
 where the files say them, the totals, and a JSON summary (last line, or to --json).
 
@@ -30,11 +31,11 @@ from collections import Counter, defaultdict
 from esec_drake.block_world.actions import ACTIONS
 from esec_drake.diagrams.esec_pipeline import encode_tracks
 from esec_drake.perception.tracks_file import load_tracks
-from esec_drake.prediction.library import LibraryError, load_library
+from esec_drake.prediction.library import ALL_MODES, LibraryError, load_library
 from esec_drake.prediction.predictor_core import predict
 
 _NAME = re.compile(r"(?P<action>[a-z_]+)_p(?P<pause>[0-9.]+)_s(?P<speed>[0-9.]+)\.json$")
-MODES = ("esec", "sec")
+MODES = ("esec", "sec")   # the default --modes; "hmm" adds the HMM baseline
 GROUPS = ("pause", "speed", "demonstrator")   # the tables by what a recording varies
 
 
@@ -57,9 +58,9 @@ def _label(path: str) -> tuple[str, float | None, float | None, str | None]:
     return action, pause, speed, note.get("demonstrator")
 
 
-def load_libraries(path: str | None = None) -> dict:
+def load_libraries(path: str | None = None, modes=MODES) -> dict:
     """{mode: library} of library PATH (None: the default one); LibraryError if missing."""
-    return {mode: load_library(path, mode) for mode in MODES}
+    return {mode: load_library(path, mode) for mode in modes}
 
 
 def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
@@ -73,9 +74,9 @@ def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
         row = {"file": os.path.basename(path), "action": action, "pause": pause,
                "speed": speed, "demonstrator": demonstrator, "columns": len(esec.columns),
                "tot": esec.tot}
-        for mode in MODES:
-            chain = esec if mode == "esec" else esec.sec()
-            p = predict(libraries[mode], chain)
+        for mode, library in libraries.items():
+            p = (library.predict(esec) if mode == "hmm"
+                 else predict(library, esec if mode == "esec" else esec.sec()))
             t_after = None if p.t is None else p.t - float(tracks.times[tracks.visible[:, 0].argmax()])
             row[mode] = {"predicted": p.action, "column": p.column,
                          "t": p.t, "t_after_hand": t_after,
@@ -95,7 +96,7 @@ def summarise(results: list[dict]) -> dict:
     """Counts per action (with the wrong classes), per pause, per speed, per
     demonstrator and in total."""
     out: dict = {"recordings": len(results)}
-    for mode in MODES:
+    for mode in [m for m in results[0] if m in ALL_MODES] if results else []:
         per_action: dict = defaultdict(lambda: {"correct": 0, "wrong": 0, "unknown": 0,
                                                 "wrong_as": Counter()})
         by = {key: defaultdict(Counter) for key in GROUPS}
@@ -125,30 +126,35 @@ def _wrong_text(wrong_as: dict) -> str:
     return ", ".join(f"{a} {n}" for a, n in wrong_as.items()) or "-"
 
 
+def _counts(c: dict) -> str:
+    return f"{c['correct']:>5} /{c['wrong']:>4} /{c['unknown']:>4}"
+
+
 def table(summary: dict, actions: list[str]) -> str:
-    lines = [f"{'action':<11} | {'ESEC ok/wrong/unk':>17}  {'ESEC wrong as':<34} | "
-             f"{'SEC ok/wrong/unk':>16}  SEC wrong as"]
-    lines.append("-" * len(lines[0]) + "-" * 20)
+    """Per action, then per group: correct / wrong / unknown of every mode (and the
+    classes its wrong ones went to)."""
+    modes = [m for m in ALL_MODES if m in summary]
+    head = " | ".join([f"{'action':<11}"] + [f"{m.upper() + ' ok/wrong/unk':>17}  "
+                                              f"{m.upper() + ' wrong as':<30}" for m in modes])
+    lines = [head, "-" * len(head)]
     for a in actions:
-        e, s = summary["esec"]["per_action"][a], summary["sec"]["per_action"][a]
-        lines.append(f"{a:<11} | {e['correct']:>5} /{e['wrong']:>4} /{e['unknown']:>4}  "
-                     f"{_wrong_text(e['wrong_as']):<34} | {s['correct']:>4} /{s['wrong']:>4} "
-                     f"/{s['unknown']:>4}  {_wrong_text(s['wrong_as'])}")
-    lines.append("-" * len(lines[1]))
-    te, ts = summary["esec"]["total"], summary["sec"]["total"]
-    lines.append(f"{'total':<11} | {te['correct']:>5} /{te['wrong']:>4} /{te['unknown']:>4}  "
-                 f"{'':<34} | {ts['correct']:>4} /{ts['wrong']:>4} /{ts['unknown']:>4}")
+        cells = [summary[m]["per_action"][a] for m in modes]
+        lines.append(" | ".join([f"{a:<11}"] + [f"{_counts(c):>17}  {_wrong_text(c['wrong_as']):<30}"
+                                                 for c in cells]))
+    lines.append("-" * len(head))
+    lines.append(" | ".join([f"{'total':<11}"] + [f"{_counts(summary[m]['total']):>17}  {'':<30}"
+                                                   for m in modes]))
     for key in (f"per_{g}" for g in GROUPS):
-        if list(summary["esec"][key]) == ["None"]:   # not known for this set
+        if list(summary[modes[0]][key]) == ["None"]:   # not known for this set
             continue
         lines.append("")
         label = key.replace("per_", "by ")
         w = max(11, len(label))
-        lines.append(f"{label:<{w}} | ESEC ok/wrong/unk | SEC ok/wrong/unk")
-        for value, e in summary["esec"][key].items():
-            s = summary["sec"][key][value]
-            lines.append(f"{value:<{w}} | {e['correct']:>5} /{e['wrong']:>4} /{e['unknown']:>4}  "
-                         f" | {s['correct']:>4} /{s['wrong']:>4} /{s['unknown']:>4}")
+        lines.append(" | ".join([f"{label:<{w}}"] + [f"{m.upper() + ' ok/wrong/unk':>17}"
+                                                      for m in modes]))
+        for value in summary[modes[0]][key]:
+            lines.append(" | ".join([f"{value:<{w}}"] + [f"{_counts(summary[m][key][value]):>17}"
+                                                          for m in modes]))
     return "\n".join(lines)
 
 
@@ -184,9 +190,11 @@ def main(argv=None) -> int:
     parser.add_argument("--json", help="write the summary (and per-file results) here")
     parser.add_argument("--commit", help="evaluate this committed revision of the checkout "
                         "instead of the working tree")
-    parser.add_argument("--library", help="library PATH (<stem>_esec.json and <stem>_sec.json, "
-                        "as esec study --build-library --library writes them) instead of the "
-                        "default one")
+    parser.add_argument("--library", help="library PATH (<stem>_esec.json, <stem>_sec.json "
+                        "and <stem>_hmm.json, as esec study --build-library --library writes "
+                        "them) instead of the default one")
+    parser.add_argument("--modes", default=",".join(MODES),
+                        help="comma-separated modes of esec, sec, hmm (default esec,sec)")
     parser.add_argument("--quiet-code", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.commit:
@@ -195,6 +203,8 @@ def main(argv=None) -> int:
             rest += ["--json", os.path.abspath(args.json)]
         if args.library:
             rest += ["--library", os.path.abspath(args.library)]
+        if args.modes != ",".join(MODES):     # (revisions before the HMM know no --modes)
+            rest += ["--modes", args.modes]
         return _run_at_commit(args.commit, rest)
     if not args.quiet_code:
         print(f"code: {code_description()}")
@@ -203,16 +213,22 @@ def main(argv=None) -> int:
     if not paths:
         print(f"error: no *.json recordings in {args.out_dir}", file=sys.stderr)
         return 2
+    modes = [m.strip() for m in args.modes.split(",") if m.strip()]
+    if not modes or any(m not in ALL_MODES for m in modes):
+        print(f"error: --modes: expected some of {', '.join(ALL_MODES)}, got {args.modes!r}",
+              file=sys.stderr)
+        return 2
     try:
-        libraries = load_libraries(args.library)
+        libraries = load_libraries(args.library, [m for m in ALL_MODES if m in modes])
     except LibraryError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     results = evaluate(paths, libraries)
     summary = summarise(results)
+    per_action = summary[next(iter(libraries))]["per_action"]
     order = [a for a in ("hide", "cut", "chop", "take_down", "put_on_top", "shake", "lay",
-                         "push", "uncover", "stir") if a in summary["esec"]["per_action"]]
-    order += sorted(set(summary["esec"]["per_action"]) - set(order))
+                         "push", "uncover", "stir") if a in per_action]
+    order += sorted(set(per_action) - set(order))
     print(table(summary, order))
     if args.json:
         with open(args.json, "w") as f:
