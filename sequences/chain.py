@@ -36,10 +36,10 @@ from esec_drake.cli.common import (
     BadInput,
     CommandParser,
     Outputs,
-    check_input_file,
     in_range,
     out_folder,
     run_main,
+    study_results,
     wrote,
 )
 from esec_drake.game.timing import completion_time, percent_time_saved, schedule
@@ -89,23 +89,8 @@ def draw_table1(draws: int, rng) -> dict:
 
 def study_realisations(folder: str) -> dict:
     """Per action, arrays over variants of (duration, esec moment, sec moment)."""
-    path = os.path.join(folder, "results.json")
-    if os.path.exists(path):
-        check_input_file(path, "a study's results file")
-    try:
-        with open(path) as f:
-            data = json.load(f)
-    except FileNotFoundError:
-        raise BadInput(f"{path}: no such file (run esec study --out {folder})") from None
-    except IsADirectoryError:
-        raise BadInput(f"{path}: is a directory, not a study's results file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:
-        raise BadInput(f"{path}: not a study results file (not JSON: "
-                       f"{'nested too deeply' if isinstance(e, RecursionError) else e})") from None
-    trials = data.get("trials") if isinstance(data, dict) else None
-    if not isinstance(trials, list):
-        raise BadInput(f"{path}: trials: expected a list of trials (a results.json of "
-                          f"esec study), got {type(trials).__name__}")
+    path, data = study_results(folder)
+    trials = data["trials"]
     table = {}
     for k, trial in enumerate(trials):
         where = f"{path}: trials[{k}]"

@@ -154,6 +154,31 @@ def check_input_file(path: str, what: str) -> str:
     return path
 
 
+def study_results(folder: str) -> tuple[str, dict]:
+    """(path, data) of a study's ``folder/results.json``: a JSON object with a list of
+    ``trials``; BadInput naming the file otherwise (the trials themselves are the
+    caller's to check)."""
+    import json
+    path = os.path.join(folder, "results.json")
+    if os.path.exists(path):
+        check_input_file(path, "a study's results file")
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except FileNotFoundError:
+        raise BadInput(f"{path}: no such file (run esec study --out {folder})") from None
+    except IsADirectoryError:
+        raise BadInput(f"{path}: is a directory, not a study's results file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:
+        raise BadInput(f"{path}: not a study results file (not JSON: "
+                       f"{'nested too deeply' if isinstance(e, RecursionError) else e})") from None
+    trials = data.get("trials") if isinstance(data, dict) else None
+    if not isinstance(trials, list):
+        raise BadInput(f"{path}: trials: expected a list of trials (a results.json of "
+                       f"esec study), got {type(trials).__name__}")
+    return path, data
+
+
 def in_range(value, option: str, low=None, high=None, integer: bool = False):
     """``value`` if it is a finite number within [low, high]; BadInput naming the option
     otherwise (NaN, infinities and booleans are not numbers here)."""

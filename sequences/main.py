@@ -19,6 +19,7 @@ import sys
 SUBCOMMANDS = {
     "encode": ("encode", "tracks or a simulated scene as an ESEC, and the predicted action"),
     "study": ("study", "the block-world study: accuracy and P; build the libraries"),
+    "figure5": ("figure5", "a study's recognition columns and dendrogram (Figure 5)"),
     "chain": ("chain", "two agents chain actions on predictions (Figure 4, Table 2)"),
     "robot-action": ("robot_action", "one robot does one action, watched by the camera"),
     "run": ("run", "two robots play a sequence, each predicting the other"),

@@ -191,3 +191,23 @@ def similarity(a: Esec, b: Esec, sec: bool = False, columns: int | None = None) 
     p = max(len(c) for c in codes)
     padded = pad(codes, p)
     return float(sims_from_sums(column_diffs(padded[1:], padded[0], 0).sum(axis=1), p)[0])
+
+
+def similarity_matrix(chains: list[Esec], sec: bool = False) -> np.ndarray:
+    """Sim(a, b) in percent for every pair of ``chains`` (n, n), as ``similarity`` gives
+    it for each pair (the shorter padded with its last column to the longer's length),
+    computed one row at a time on the chains padded once."""
+    if any(not e.columns for e in chains):
+        raise ValueError("an event chain needs at least one column")
+    mode = "sec" if sec else "esec"
+    vocab = vocabulary(chains)
+    codes = [encode_columns(e.columns, mode, vocab) for e in chains]
+    lengths = np.array([len(c) for c in codes])
+    padded = pad(codes, int(lengths.max()))
+    out = np.empty((len(chains), len(chains)))
+    rows = np.arange(len(chains))
+    for i in range(len(chains)):
+        running = np.cumsum(column_diffs(padded, padded[i], 0), axis=1)
+        k = np.maximum(lengths, lengths[i])
+        out[i] = sims_from_sums(running[rows, k - 1], k)
+    return out

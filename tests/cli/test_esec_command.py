@@ -17,8 +17,8 @@ def test_help_lists_every_subcommand_on_one_line(capsys):
     assert out.startswith("usage: esec SUBCOMMAND")
     table = out[out.index("subcommands:"):].splitlines()[1:]
     listed = [line.split()[0] for line in table]
-    assert listed == ["encode", "study", "chain", "robot-action", "run", "demo", "bench",
-                      "human-study"]
+    assert listed == ["encode", "study", "figure5", "chain", "robot-action", "run", "demo",
+                      "bench", "human-study"]
     assert max(map(len, out.splitlines())) <= 80
 
 

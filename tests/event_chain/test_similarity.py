@@ -108,3 +108,26 @@ def test_an_empty_chain_raises():
         similarity(A, empty, sec=True)
     with pytest.raises(ValueError):
         similarity(A, A, columns=0)
+
+
+def test_the_matrix_is_similarity_of_every_pair():
+    """similarity_matrix: the paper's measure of each pair, chains of different lengths
+    (padded pairwise, not to the longest of all), ESEC and SEC."""
+    import numpy as np
+
+    from esec_drake.event_chain.similarity import similarity_matrix
+    rng = np.random.default_rng(4)
+    values = {"tn": ("N", "T"), "ssr": ("Ab", "To", "Ar"), "dsr": ("S", "HT", "MA")}
+    chains = []
+    for n in (1, 2, 3, 5, 8):
+        cols = [column(30 * k, **{sub: {p: str(rng.choice(v)) for p in PAIRS if rng.random() < 0.3}
+                                  for sub, v in values.items()}) for k in range(n)]
+        chains.append(chain(*cols))
+    for sec in (False, True):
+        m = similarity_matrix(chains, sec=sec)
+        for i, a in enumerate(chains):
+            for j, b in enumerate(chains):
+                assert m[i, j] == pytest.approx(similarity(a, b, sec=sec), abs=1e-9)
+    assert np.allclose(np.diag(similarity_matrix(chains)), 100.0)
+    with pytest.raises(ValueError):
+        similarity_matrix([A, chain()])
