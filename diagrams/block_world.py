@@ -37,7 +37,6 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraConfig, RgbdSensor
 
 from esec_drake.block_world.actions import (
-    ACTIONS,
     BOX,
     CONTAINER,
     COVER,
@@ -45,6 +44,7 @@ from esec_drake.block_world.actions import (
     WALL,
     BlockWorldAction,
 )
+from esec_drake.block_world.figure5_actions import known_actions
 from esec_drake.block_world.scripted_motion import ScriptedMotion
 from esec_drake.diagrams.esec_pipeline import (
     PERCEPTIONS,
@@ -62,7 +62,7 @@ from esec_drake.resources import models_folder, resolve_model_url, scene_file
 from esec_drake.scenario_files import load_typed
 
 SCENARIO = scene_file("scenes/block_world.yaml")
-SCENES = tuple(sorted(ACTIONS))  # every action is a scene of the block world
+SCENES = tuple(sorted(known_actions()))  # every action is a scene of the block world
 # Where a recording's viewer starts (world frame, metres): in front of the table, to the
 # right of the depth camera and a little higher, looking at the centre of the table top
 # (the world origin; the table is 0.6 m x 0.5 m).
@@ -208,13 +208,14 @@ def build_block_world(scenario: BlockWorldScenario, meshcat: Meshcat | None = No
                       keep_observations: bool = False) -> BlockWorld:
     """Build the Diagram of ``scenario``; with ``meshcat`` it is visualised there; with
     ``keep_observations`` an ObservationLog keeps the front-end's every frame."""
-    if scenario.action not in ACTIONS:
-        raise ValueError(f"unknown action {scenario.action!r}; valid: {', '.join(sorted(ACTIONS))}")
+    actions = known_actions()
+    if scenario.action not in actions:
+        raise ValueError(f"unknown action {scenario.action!r}; valid: {', '.join(sorted(actions))}")
     if scenario.perception not in PERCEPTIONS:
         raise ValueError(f"unknown perception {scenario.perception!r}; valid: {', '.join(PERCEPTIONS)}")
     if scenario.timing not in TIMINGS:
         raise ValueError(f"unknown timing {scenario.timing!r}; valid: {', '.join(TIMINGS)}")
-    make = ACTIONS[scenario.action]
+    make = actions[scenario.action]
     # "natural" is every action function's default: an action added elsewhere (a test's)
     # that knows no timing regimes is still called as before
     action = (make(scenario.variant) if scenario.timing == "natural"

@@ -42,7 +42,7 @@ import json
 import os
 import sys
 
-from esec_drake.block_world.actions import ACTIONS
+from esec_drake.block_world.figure5_actions import known_actions
 from esec_drake.cli.common import (
     BadInput,
     CommandParser,
@@ -66,7 +66,7 @@ from esec_drake.perception.tracks_file import (
 )
 from esec_drake.resources import scene_file
 
-SCENES = tuple(sorted(ACTIONS))  # every block-world action is a scene (no Drake import)
+SCENES = tuple(sorted(known_actions()))  # every block-world action is a scene (no Drake import)
 
 
 def parser() -> CommandParser:

@@ -15,7 +15,9 @@ address (``tcp://host:8786``) uses a running scheduler and its workers on other 
 cache and the results, so workers need the package but no shared folder. A scheduler
 that cannot be reached: exit status 2 and one line, before anything is simulated.
 
-Every action of ``esec_drake.block_world.actions.ACTIONS`` (or the ``--actions`` given) is
+Every action of ``esec_drake.block_world.actions.ACTIONS`` (the paper's ten; or the
+``--actions`` given; ``--actions all``: the 35 of the paper's Figure 5,
+``block_world.figure5_actions``, with ``libraries/figure5*.json`` by default) is
 simulated in ``--variants`` evaluation variants, ids ``seed * 100000 + 0 .. N-1``, and
 each chain is predicted in every mode of ``--modes``: against the template libraries
 (``esec`` and ``sec``, the default) and, with ``hmm``, by the HMM baseline
@@ -91,6 +93,7 @@ from esec_drake.output_files import write_json
 from esec_drake.prediction.library import (
     ALL_MODES,
     DEFAULT_LIBRARY,
+    FIGURE5_LIBRARY,
     LibraryError,
     library_paths,
     load_library,
@@ -101,7 +104,13 @@ from esec_drake.study.chain_cache import ChainSource, StudyFailed, key_differenc
 from esec_drake.study.metrics import evaluate, summarise
 from esec_drake.study.plots import plot_names, write_plots
 from esec_drake.study.reports import format_shifted, format_sweep, format_table, table1_text
-from esec_drake.study.variants import available_actions, eval_variants, train_variants
+from esec_drake.study.variants import (
+    all_actions,
+    available_actions,
+    default_actions,
+    eval_variants,
+    train_variants,
+)
 
 # The libraries' prediction rule (docs/design.md section "Prediction"): every training
 # chain is a template; a class is as similar as its NEIGHBOURS most similar templates
@@ -133,8 +142,10 @@ def parser() -> CommandParser:
                    help="camera depth noise sigma, mm, >= 0 (default 0)")
     p.add_argument("--dropout", type=float, default=0.0,
                    help="camera pixel dropout fraction, in [0, 1) (default 0)")
-    p.add_argument("--actions", help="comma-separated actions, each one of "
-                   f"{', '.join(available_actions())} (default: all)")
+    p.add_argument("--actions", help="comma-separated actions, or all (the 35 of the "
+                   "paper's Figure 5, with the libraries libraries/figure5*.json unless "
+                   "--library is given); default: the ten of the block-world study, "
+                   f"{', '.join(default_actions())}")
     p.add_argument("--jobs", type=int, default=2, help="simulation processes, 1..64 (default 2)")
     p.add_argument("--scheduler", metavar="local[:N]|ADDRESS",
                    help="run the simulations on Dask: local:N starts N worker processes "
@@ -174,7 +185,9 @@ def check_args(args) -> list[str]:
     """Validate the options; returns the actions to study."""
     known = available_actions()
     if args.actions is None:
-        actions = known
+        actions = default_actions()
+    elif args.actions.strip() == "all":
+        actions = all_actions()
     else:
         actions = [a.strip() for a in args.actions.split(",") if a.strip()]
         if not actions:
@@ -183,6 +196,8 @@ def check_args(args) -> list[str]:
         if bad:
             raise BadInput(f"--actions: unknown action {bad[0]!r}; valid: {', '.join(known)}")
         actions = list(dict.fromkeys(actions))
+    if args.library == DEFAULT_LIBRARY and not set(actions) <= set(default_actions()):
+        args.library = FIGURE5_LIBRARY    # the 35 actions' libraries, beside the ten's
     if not 1 <= args.variants <= MAX_VARIANTS:
         raise BadInput(f"--variants must be in 1..{MAX_VARIANTS}, got {args.variants}")
     if not 1 <= args.train <= MAX_VARIANTS:

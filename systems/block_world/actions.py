@@ -296,12 +296,29 @@ class HandScript:
         self.t += seconds
         return seconds
 
-    def choreography(self, objects, rest: dict, splits=()) -> Choreography:
+    def take(self, obj: str, at: float | None = None) -> None:
+        """``obj`` moves with the hand from ``at`` (default: now) on, without a pause."""
+        self._held = (obj, self.t if at is None else at)
+
+    def let_go(self, at: float | None = None) -> None:
+        """What the hand holds stops moving with it at ``at`` (default: now), without a
+        pause: it slips out of the hand (over an edge, after a strike)."""
+        obj, t_grasp = self._held
+        self.grasps.append(Grasp(obj, t_grasp, self.t if at is None else at))
+        self._held = None
+
+    def choreography(self, objects, rest: dict, splits=(), drifts=None,
+                     turns=None) -> Choreography:
+        """The script as a Choreography; ``drifts`` and ``turns`` {object: [Submovement]}
+        move and turn objects on their own (a hit block sliding on, a toppling one)."""
         paths = {"hand": SubmovementPath(tuple(self.start), tuple(self.moves))}
-        turns = {"hand": SubmovementPath((0.0, 0.0, 0.0), tuple(self.turns))} if self.turns else {}
+        own = {"hand": self.turns} if self.turns else {}
+        own.update(turns or {})
+        turned = {k: SubmovementPath((0.0, 0.0, 0.0), tuple(m)) for k, m in own.items()}
+        drifted = {k: SubmovementPath((0.0, 0.0, 0.0), tuple(m)) for k, m in (drifts or {}).items()}
         rest = {"table": (0.0, 0.0, -0.5 * TABLE_SIZE[2]), **rest}
         return Choreography({o.name: o.size for o in objects}, rest, paths, tuple(self.grasps),
-                            "hand", self.t + 0.5 / self.speed, turns, tuple(splits))
+                            "hand", self.t + 0.5 / self.speed, turned, tuple(splits), drifted)
 
 
 @dataclass(frozen=True)
@@ -495,7 +512,8 @@ def _mirrored(chor: Choreography, side: float) -> Choreography:
                                               for m in p.moves))
     return Choreography(chor.sizes, {k: tuple(np.asarray(v) * flip) for k, v in chor.rest.items()},
                         {k: move(p, flip) for k, p in chor.paths.items()}, chor.grasps, chor.hand,
-                        chor.end, {k: move(p, axial) for k, p in chor.turns.items()}, chor.splits)
+                        chor.end, {k: move(p, axial) for k, p in chor.turns.items()}, chor.splits,
+                        {k: move(p, flip) for k, p in chor.drifts.items()})
 
 
 SIDE, TOP = "side", "top"   # how the hand grips: beside the object's -x face, or on its top
@@ -522,11 +540,12 @@ def _top_grasp(obj_centre, obj_size, hand_size):
                      obj_centre[2] + 0.5 * obj_size[2] + hz])
 
 
-def _action(name, v: Variation, script: HandScript, objects, rest, splits=()) -> BlockWorldAction:
+def _action(name, v: Variation, script: HandScript, objects, rest, splits=(), drifts=None,
+            turns=None) -> BlockWorldAction:
     extra = v.distractors()
     objects = tuple(objects) + tuple(o for o, _ in extra)
     rest = {**rest, **{o.name: c for o, c in extra}}
-    chor = _mirrored(script.choreography(objects, rest, splits), v.side)
+    chor = _mirrored(script.choreography(objects, rest, splits, drifts, turns), v.side)
     return BlockWorldAction(name, v.variant, objects, chor, v.style())
 
 

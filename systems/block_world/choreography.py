@@ -97,7 +97,10 @@ class Choreography:
     the hand (and any object moved without the hand); ``turns`` turn them (rotation
     vector paths, radians; one fixed axis per object in practice); ``rest`` is the initial
     centre of every other object; ``grasps`` carry objects with the hand; ``splits``
-    destroy objects into pieces. ``end`` is the length of the script, s.
+    destroy objects into pieces; ``drifts`` (displacement paths starting at zero) move
+    an object on its own, on top of where its rest and grasps put it: a block that slides
+    on after a hit, one that topples or falls, what a pour lets go of. ``end`` is the
+    length of the script, s.
     """
 
     sizes: dict
@@ -108,6 +111,7 @@ class Choreography:
     end: float
     turns: dict = field(default_factory=dict)
     splits: tuple = ()
+    drifts: dict = field(default_factory=dict)
 
     def pose(self, name: str, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(R_WO 3x3, p_WO) of object ``name`` at time t (p is its box centre)."""
@@ -127,6 +131,9 @@ class Choreography:
             R_h, p_h = self.pose(self.hand, min(t, g.t_release))
             R_ho, p_ho = R_h0.T @ R, R_h0.T @ (p - p_h0)
             R, p = R_h @ R_ho, p_h + R_h @ p_ho
+        drift = self.drifts.get(name)
+        if drift is not None:
+            p = p + drift.at(t) - np.asarray(drift.start, dtype=float)
         return R, p
 
     def destroyed(self, name: str, t: float) -> bool:

@@ -20,6 +20,8 @@ from esec_drake.prediction.predictor_core import MODES, TemplateLibrary
 from esec_drake.resources import library_folder
 
 DEFAULT_LIBRARY = os.path.join(library_folder(), "block_world.json")
+# the libraries of the 35 actions of the paper's Figure 5 (esec study --actions all)
+FIGURE5_LIBRARY = os.path.join(library_folder(), "figure5.json")
 # Every mode a library PATH has a file for: the template libraries' and the HMM baseline's
 ALL_MODES = MODES + (HMM,)
 

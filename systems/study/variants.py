@@ -29,6 +29,19 @@ def noise_seed(action: str, variant: int) -> int:
 
 
 def available_actions() -> list[str]:
-    """The actions of the block world, read now (others add to ACTIONS over time)."""
+    """Every action the block world can simulate, read now (the ten of the paper's
+    block-world study, the others of its Figure 5, and any a caller adds to ACTIONS)."""
+    from esec_drake.block_world.figure5_actions import known_actions
+    return list(known_actions())
+
+
+def default_actions() -> list[str]:
+    """The actions a study runs by default: the paper's ten (``actions.ACTIONS``)."""
     from esec_drake.block_world.actions import ACTIONS
     return list(ACTIONS)
+
+
+def all_actions() -> list[str]:
+    """``--actions all``: the 35 of the paper's Figure 5, in its caption's order."""
+    from esec_drake.block_world.figure5_actions import figure5_actions
+    return figure5_actions()
