@@ -53,12 +53,12 @@ import json
 import logging
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from esec_drake.event_chain.port_types import PAIRS, Esec
-from esec_drake.prediction.predictor_core import Prediction
+from esec_drake.output_files import write_text
+from esec_drake.prediction.predictor_core import Prediction, read_library_json
 
 HMM_FORMAT = "esec-hmm/1"
 MODE = "hmm"
@@ -212,15 +212,9 @@ class HmmLibrary:
 
     @staticmethod
     def load(path) -> "HmmLibrary":
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except OSError as err:
-            raise ValueError(f"{path}: cannot read: {err.strerror or err}") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise ValueError(f"{path}: field 'format': not JSON ({str(err).splitlines()[0]})") \
-                from None
-        return HmmLibrary.from_json(data, str(path))
+        """Read a library written by ``save_hmm_library``; a bad file raises a one-line
+        ValueError naming the file and the field."""
+        return HmmLibrary.from_json(read_library_json(path), str(path))
 
 
 def first_decision(loglik: np.ndarray, margin: float) -> tuple[int | None, int | None]:
@@ -376,5 +370,4 @@ def train(training: dict[str, list[Esec]], seed: int = 0, meta: dict | None = No
 
 
 def save_hmm_library(library: HmmLibrary, file: str) -> None:
-    from esec_drake.output_files import write_text
     write_text(file, json.dumps(library.to_json(), separators=(",", ":")) + "\n")

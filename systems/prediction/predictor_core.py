@@ -291,15 +291,20 @@ class TemplateLibrary:
     def load(path) -> "TemplateLibrary":
         """Read a library written by ``save``; a bad file raises a one-line ValueError
         naming the file and the field."""
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except OSError as err:
-            raise ValueError(f"{path}: cannot read: {err.strerror or err}") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise ValueError(f"{path}: field 'format': not JSON ({str(err).splitlines()[0]})") \
-                from None
-        return TemplateLibrary.from_json(data, str(path))
+        return TemplateLibrary.from_json(read_library_json(path), str(path))
+
+
+def read_library_json(path) -> object:
+    """The JSON document of a library file; a one-line ValueError naming the file if it
+    cannot be read or is not JSON."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except OSError as err:
+        raise ValueError(f"{path}: cannot read: {err.strerror or err}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path}: field 'format': not JSON ({str(err).splitlines()[0]})") \
+            from None
 
 
 # ----------------------------------------------------------------------------- prediction
