@@ -139,3 +139,17 @@ def test_full_rebuild_gives_the_committed_libraries(tmp_path):
         check_thresholds(built, lib, mode)
         file = json.loads(open(library_paths(str(stem))[mode]).read())
         assert file["meta"] == json.loads(open(library_paths(DEFAULT_LIBRARY)[mode]).read())["meta"]
+
+
+def test_the_figure5_libraries_are_of_the_35_actions_and_the_same_inputs():
+    """libraries/figure5_{esec,sec,hmm}.json (esec study --actions all --build-library
+    --modes esec,sec,hmm): every action of the caption, in its order, from training chains
+    made from the inputs the ten's were (the same scenario, relations and Drake)."""
+    from esec_drake.block_world.figure5_actions import figure5_actions
+    from esec_drake.prediction.library import FIGURE5_LIBRARY
+    ten = committed()["esec"].meta["chain_key"]
+    for mode in ALL_MODES:
+        lib = load_library(FIGURE5_LIBRARY, mode)
+        assert list(lib.classes) == figure5_actions(), mode
+        assert lib.meta["chain_key"] == ten, mode
+        assert lib.meta["train_per_class"] == 100, mode

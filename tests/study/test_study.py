@@ -429,3 +429,20 @@ def test_full_oracle_study_targets(tmp_path):
     assert esec["later_share"] <= 0.42
     checks = s["checks"]["esec_median_P_ge_sec"]
     assert all(ok for action, ok in checks.items() if action not in ("chop", "take_down")), checks
+
+
+def test_actions_all_is_the_35_of_figure5_with_their_libraries(tmp_path):
+    """--actions all: the caption's 35 in its order, and the figure5 libraries unless
+    --library is given; an action outside the ten alone does the same."""
+    from esec_drake.block_world.figure5_actions import figure5_actions
+    from esec_drake.prediction.library import FIGURE5_LIBRARY
+    for argv, actions, library in [
+            ([], bwa.ACTIONS, DEFAULT_LIBRARY),
+            (["--actions", "all"], figure5_actions(), FIGURE5_LIBRARY),
+            (["--actions", "poke,hide"], ["poke", "hide"], FIGURE5_LIBRARY),
+            (["--actions", "all", "--library", str(tmp_path / "x.json")], figure5_actions(),
+             str(tmp_path / "x.json"))]:
+        args = study_parser().parse_args(argv + ["--out", str(tmp_path / "o")])
+        assert study.check_args(args) == list(actions)
+        assert args.library == library
+    assert len(figure5_actions()) == 35
