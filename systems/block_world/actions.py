@@ -296,6 +296,11 @@ class HandScript:
         self.t += seconds
         return seconds
 
+    @property
+    def held(self) -> tuple[str, float] | None:
+        """(object, since when) of what the hand holds now, or None."""
+        return self._held
+
     def take(self, obj: str, at: float | None = None) -> None:
         """``obj`` moves with the hand from ``at`` (default: now) on, without a pause."""
         self._held = (obj, self.t if at is None else at)

@@ -499,7 +499,7 @@ def _pour_script(name: str, variant: int, timing: str, into_cup: bool, lift=None
     target_size = v.tall(v.scale((0.11, 0.11, 0.05)), 0.04, 0.07, "target cup height")
     target = np.array([0.10 + v.jitter(0.02), cup[1] + v.jitter(0.01), 0.5 * target_size[2]])
     s = _reach_and_grip(v, "cup", cup, cup_size, (CLEAR, 0.025, 0.015), top=False)
-    t_grab = s._held[1]
+    t_grab = s.held[1]
     s.phase("carry")
     floor = target_size[2] if into_cup else 0.0
     drawn = v.lift(0.06, 0.08, "lift")
@@ -546,7 +546,7 @@ def _pour(name: str, variant: int, timing: str, into_cup: bool, together: bool):
     v, s, objects, rest, t_out, floor, target = _pour_script(name, variant, timing,
                                                              into_cup, lift)
     liquid, cup = boxes(s)
-    gap = v.uniform(0.04, 0.08, 0.05, "fall height")    # (drawn again, in order)
+    v.uniform(0.04, 0.08, 0.05, "fall height")   # kept in this pass's style too
     centre = 0.5 * (liquid[:3] + liquid[3:])
     width = liquid[3] - liquid[0]
     if into_cup:   # onto the other cup's floor, in its middle
