@@ -47,11 +47,11 @@ class Experiment:
 
     def __init__(self, db_path: str, stimuli_folder: str, trials: int | None = None,
                  variants: int | None = None, seed: int | None = None, jobs: int = 2):
-        from esec_drake.study.variants import available_actions
+        from esec_drake.study.variants import default_actions
         self.store = ExperimentStore(db_path)
         stored = self.store.config()
         if stored is None:   # a new file: the defaults for what was not given
-            actions = available_actions()
+            actions = default_actions()   # the paper's ten, as its human study
             variants = 30 if variants is None else variants
             config = {"variants": variants,
                       "trials": variants * len(actions) if trials is None else trials,

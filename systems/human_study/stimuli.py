@@ -135,7 +135,7 @@ def prepare_stimuli(folder: str, pairs: list[tuple[str, int]], jobs: int = 2) ->
     if not missing:
         return found
     # only now Drake and the block world (a server whose stimuli are made starts fast)
-    from esec_drake.block_world.actions import ACTIONS
+    from esec_drake.block_world.figure5_actions import known_actions
     from esec_drake.diagrams.block_world import SCENARIO, load_scenario
     from esec_drake.output_files import write_text
     from esec_drake.study.chain_cache import ChainSource
@@ -159,7 +159,7 @@ def prepare_stimuli(folder: str, pairs: list[tuple[str, int]], jobs: int = 2) ->
     try:
         for action, variant in missing:
             data = {"key": key, "action": action, "variant": variant, "camera": view,
-                    **action_frames(ACTIONS[action](variant), fps),
+                    **action_frames(known_actions()[action](variant), fps),
                     "esec": esec_summary(chains[(action, variant)], library)}
             # compact: a stimulus is a few hundred frames of a few boxes each
             write_text(stimulus_file(folder, action, variant),

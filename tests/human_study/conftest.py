@@ -16,7 +16,7 @@ import pytest
 
 from esec_drake.human_study.experiment import pool_pairs, training_pairs
 from esec_drake.human_study.stimuli import prepare_stimuli
-from esec_drake.study.variants import available_actions
+from esec_drake.study.variants import default_actions
 
 URL_LINE = re.compile(r"serving the human experiment at (http://\S+)")
 
@@ -24,7 +24,7 @@ URL_LINE = re.compile(r"serving the human experiment at (http://\S+)")
 @pytest.fixture(scope="session")
 def stimuli_folder(tmp_path_factory):
     folder = str(tmp_path_factory.mktemp("human_stimuli"))
-    actions = available_actions()
+    actions = default_actions()   # the human study is of the paper's ten
     prepare_stimuli(folder, training_pairs(actions) + pool_pairs(actions, 1))
     return folder
 
