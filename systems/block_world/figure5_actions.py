@@ -398,33 +398,44 @@ def lever(variant: int = 0, timing: str = "natural"):
     _release_and_leave(s, "bar")
     objects = (_hand(v), _table(), SceneObject("bar", OBJECT, bar_size, GREY),
                SceneObject("block", OBJECT, size, YELLOW))
-    # the block rests on the table, its near edge above the bar's tip once it is under
-    block_rest = block + np.array([0.0, 0.0, 0.0])
-    return _action("lever", v, s, objects, {"bar": bar, "block": block_rest})
+    return _action("lever", v, s, objects, {"bar": bar, "block": block})
 
 
-def _tool_on(v: Variation, name: str, tool_size, target, target_size, strokes_len, seconds):
-    """Take a stick-like tool standing on the table by its top, carry it over
-    ``target``, set its tip on the target's top, move it there in strokes (each
-    ``strokes_len`` (dx, dy) forth and back), lift it off and put it down aside."""
-    tool = np.array([-0.14 + v.jitter(0.02), v.jitter(0.02), 0.5 * tool_size[2]])
+def _take_tool(v: Variation, name: str, tool, tool_size, grasp, target, target_size):
+    """Take a stick-like tool standing on the table at ``tool`` by its top (the hand's
+    centre at ``grasp``) and carry it over ``target``, its tip set on the target's top."""
     v.carry_path()
     v.grip, v.grip_height = TOP, float(tool_size[2])
-    s = _reach(v, _top_grasp(tool, tool_size, v.hand))
+    s = _reach(v, grasp)
     s.hold("grasp", GRASP_PAUSE, grasp=name)
     s.phase("carry")
     lift = target_size[2] + v.lift(CLEAR, 0.02, "clearance")
     _carry(s, (target[0] - tool[0], target[1] - tool[1]), lift, lift - target_size[2])
+    return s
+
+
+def _put_tool_down(v: Variation, s, name: str, target_size):
+    """Lift the tool off the target, put it down aside on the table and leave."""
+    s.phase("put down")
+    back = v.lift(0.02, 0.03, "put-down lift")
+    _carry(s, (-0.10 + v.jitter(0.02), -0.05 + v.jitter(0.02)), back, back + target_size[2])
+    _release_and_leave(s, name)
+
+
+def _tool_on(v: Variation, name: str, tool_size, target, target_size, strokes_len, seconds):
+    """Take a stick-like tool standing on the table by its top, set its tip on
+    ``target``'s top, move it there in strokes (each ``strokes_len`` (dx, dy) forth and
+    back), lift it off and put it down aside."""
+    tool = np.array([-0.14 + v.jitter(0.02), v.jitter(0.02), 0.5 * tool_size[2]])
+    s = _take_tool(v, name, tool, tool_size, _top_grasp(tool, tool_size, v.hand), target,
+                   target_size)
     s.hold("before the strokes", v.uniform(0.1, 0.6, 0.3))
     s.phase("strokes")
     for _ in range(v.stroke_count(3)):
         s.move((*strokes_len, 0.0), seconds)
         s.move((-strokes_len[0], -strokes_len[1], 0.0), seconds)
     s.hold("after the strokes", v.uniform(0.1, 0.6, 0.3))
-    s.phase("put down")
-    back = v.lift(0.02, 0.03, "put-down lift")
-    _carry(s, (-0.10 + v.jitter(0.02), -0.05 + v.jitter(0.02)), back, back + target_size[2])
-    _release_and_leave(s, name)
+    _put_tool_down(v, s, name, target_size)
     return s, tool
 
 
@@ -467,20 +478,12 @@ def bore_rub_rotate(variant: int = 0, timing: str = "natural"):
     block_size = v.tall(v.scale((0.08, 0.08, 0.04)), 0.03, 0.06, "block height")
     block = np.array([0.08 + v.jitter(0.02), v.jitter(0.02), 0.5 * block_size[2]])
     drill = np.array([-0.14 + v.jitter(0.02), v.jitter(0.02), 0.5 * drill_size[2]])
-    v.carry_path()
-    v.grip, v.grip_height = TOP, float(drill_size[2])
     # the hand centred on the drill's axis: turning, it turns the drill about that axis
-    s = _reach(v, drill + np.array([0.0, 0.0, 0.5 * (drill_size[2] + v.hand[2])]))
-    s.hold("grasp", GRASP_PAUSE, grasp="drill")
-    s.phase("carry")
-    lift = block_size[2] + v.lift(CLEAR, 0.02, "clearance")
-    _carry(s, (block[0] - drill[0], block[1] - drill[1]), lift, lift - block_size[2])
+    grasp = drill + np.array([0.0, 0.0, 0.5 * (drill_size[2] + v.hand[2])])
+    s = _take_tool(v, "drill", drill, drill_size, grasp, block, block_size)
     s.phase("turn")
     s.turn((0.0, 0.0, v.uniform(0.5 * np.pi, 4 * np.pi, np.pi, "turn")), 1.6)
-    s.phase("put down")
-    back = v.lift(0.02, 0.03, "put-down lift")
-    _carry(s, (-0.10 + v.jitter(0.02), -0.05 + v.jitter(0.02)), back, back + block_size[2])
-    _release_and_leave(s, "drill")
+    _put_tool_down(v, s, "drill", block_size)
     objects = (_hand(v), _table(), SceneObject("drill", OBJECT, drill_size, GREY),
                SceneObject("block", OBJECT, block_size, BROWN))
     return _action("bore_rub_rotate", v, s, objects, {"drill": drill, "block": block})

@@ -217,14 +217,21 @@ class HmmLibrary:
         return HmmLibrary.from_json(read_library_json(path), str(path))
 
 
+def _lead(loglik: np.ndarray) -> np.ndarray:
+    """Per frame, how far the leading class's log-likelihood is above the runner-up's
+    (0 with one class; NaN read as no lead)."""
+    if len(loglik) < 2:
+        return np.zeros(loglik.shape[1])
+    top2 = np.sort(loglik, axis=0)[-2:]
+    return np.nan_to_num(top2[1] - top2[0], nan=-np.inf)
+
+
 def first_decision(loglik: np.ndarray, margin: float) -> tuple[int | None, int | None]:
     """(frame, class) of the first frame where one class's log-likelihood exceeds every
     other's by ``margin``, or (None, None)."""
     if len(loglik) < 2:
         return (0, 0) if loglik.shape[1] else (None, None)
-    top2 = np.sort(loglik, axis=0)[-2:]
-    lead = top2[1] - top2[0]
-    hits = np.flatnonzero(np.nan_to_num(lead, nan=-np.inf) >= margin)
+    hits = np.flatnonzero(_lead(loglik) >= margin)
     if not len(hits):
         return None, None
     return int(hits[0]), int(np.argmax(loglik[:, hits[0]]))
@@ -312,8 +319,7 @@ def _outcomes(curves, margins: np.ndarray):
     unknown = np.zeros(len(margins))
     elapsed = np.zeros(len(margins))
     for truth, times, loglik, span in curves:
-        top2 = np.sort(loglik, axis=0)[-2:] if len(loglik) > 1 else np.vstack([loglik, loglik])
-        lead = np.nan_to_num(top2[1] - top2[0], nan=-np.inf)
+        lead = _lead(loglik)
         # the first frame at which the lead reaches each margin: from the running maximum
         running = np.maximum.accumulate(lead)
         frame = np.searchsorted(running, margins, side="left")

@@ -13,10 +13,11 @@ from __future__ import annotations
 import json
 import os
 
+from esec_drake.event_chain.port_types import Esec
 from esec_drake.output_files import write_text
 from esec_drake.prediction.hmm_core import MODE as HMM
 from esec_drake.prediction.hmm_core import HmmLibrary, save_hmm_library
-from esec_drake.prediction.predictor_core import MODES, TemplateLibrary
+from esec_drake.prediction.predictor_core import MODES, Prediction, TemplateLibrary, predict
 from esec_drake.resources import library_folder
 
 DEFAULT_LIBRARY = os.path.join(library_folder(), "block_world.json")
@@ -59,6 +60,14 @@ def load_library(path: str | None, mode: str) -> TemplateLibrary | HmmLibrary:
     if library.mode != mode:
         raise LibraryError(f"{file}: field 'mode': expected {mode!r}, got {library.mode!r}")
     return library
+
+
+def predict_chain(library: TemplateLibrary | HmmLibrary, esec: Esec) -> Prediction:
+    """The causal prediction of a complete chain in the library's mode: ESEC on the chain,
+    SEC on its T/N-changing columns (``Esec.sec()``), the HMM on its per-frame states."""
+    if isinstance(library, HmmLibrary):
+        return library.predict(esec)
+    return predict(library, esec.sec() if library.mode == "sec" else esec)
 
 
 def library_text(data: dict) -> str:

@@ -44,22 +44,18 @@ def evaluate(chains: dict, variants: list[int], libraries: dict) -> list[dict]:
     """Trials (one per action, variant and mode) of ``chains`` {action: [Esec]} against
     ``libraries`` {mode: TemplateLibrary or HmmLibrary}, in the libraries' order; oracle
     columns over all of ``chains``."""
-    from esec_drake.prediction.predictor_core import oracle_columns, predict
+    from esec_drake.prediction.library import predict_chain
+    from esec_drake.prediction.predictor_core import oracle_columns
     trials = []
     oracles = {}
     for mode, library in libraries.items():
-        chain_mode = "sec" if mode == "sec" else "esec"
+        chain_mode = "sec" if mode == "sec" else "esec"   # the HMM's limit is the ESEC's
         if chain_mode not in oracles:
             oracles[chain_mode] = oracle_columns(chains, chain_mode)
         for action, esecs in chains.items():
             for i, (variant, esec) in enumerate(zip(variants, esecs)):
-                if mode == "sec":
-                    prediction = predict(library, esec.sec())
-                elif mode == "esec":
-                    prediction = predict(library, esec)
-                else:
-                    prediction = library.predict(esec)
-                trials.append(trial_record(action, variant, mode, esec, prediction,
+                trials.append(trial_record(action, variant, mode, esec,
+                                           predict_chain(library, esec),
                                            oracles[chain_mode][(action, i)]))
     return trials
 

@@ -15,7 +15,7 @@ where the files say them, the totals, and a JSON summary (last line, or to --jso
 The code evaluated is whatever ``esec_drake`` imports (the checkout's working tree, with
 any uncommitted edits). ``--commit REV`` evaluates a committed revision instead: it is
 extracted with ``git archive`` into a temporary folder (the checkout is not touched) and
-this script re-runs itself with ``esec_drake`` imported from there.
+that revision's evaluate.py runs with ``esec_drake`` imported from there.
 """
 from __future__ import annotations
 
@@ -31,8 +31,7 @@ from collections import Counter, defaultdict
 from esec_drake.block_world.actions import ACTIONS
 from esec_drake.diagrams.esec_pipeline import encode_tracks
 from esec_drake.perception.tracks_file import load_tracks
-from esec_drake.prediction.library import ALL_MODES, LibraryError, load_library
-from esec_drake.prediction.predictor_core import predict
+from esec_drake.prediction.library import ALL_MODES, LibraryError, load_library, predict_chain
 
 _NAME = re.compile(r"(?P<action>[a-z_]+)_p(?P<pause>[0-9.]+)_s(?P<speed>[0-9.]+)\.json$")
 MODES = ("esec", "sec")   # the default --modes; "hmm" adds the HMM baseline
@@ -75,8 +74,7 @@ def evaluate(paths: list[str], libraries: dict | None = None) -> list[dict]:
                "speed": speed, "demonstrator": demonstrator, "columns": len(esec.columns),
                "tot": esec.tot}
         for mode, library in libraries.items():
-            p = (library.predict(esec) if mode == "hmm"
-                 else predict(library, esec if mode == "esec" else esec.sec()))
+            p = predict_chain(library, esec)
             t_after = None if p.t is None else p.t - float(tracks.times[tracks.visible[:, 0].argmax()])
             row[mode] = {"predicted": p.action, "column": p.column,
                          "t": p.t, "t_after_hand": t_after,
@@ -174,12 +172,16 @@ def code_description() -> str:
 
 
 def _run_at_commit(rev: str, argv: list[str]) -> int:
-    """Extract ``rev`` of the checkout esec_drake comes from and re-run there."""
+    """Extract ``rev`` of the checkout esec_drake comes from and re-run there, with that
+    revision's own evaluate.py (this one imports what older packages do not have)."""
     from esec_drake.cli.revision import checkout, extracted, short  # not in old revisions
     rev = short(rev)
     with extracted(rev) as (tmp, env):
         print(f"code: {checkout()} at commit {rev} (extracted to {tmp})", flush=True)
-        return subprocess.run([sys.executable, os.path.abspath(__file__), *argv, "--quiet-code"],
+        script = os.path.join(tmp, "tree", "tests", "recordings", "evaluate.py")
+        if not os.path.isfile(script):
+            script = os.path.abspath(__file__)
+        return subprocess.run([sys.executable, script, *argv, "--quiet-code"],
                               env=env, cwd=tmp).returncode
 
 
