@@ -75,11 +75,16 @@ def study_chains(folder: str, data: dict, path: str) -> tuple[list[dict], dict]:
             raise BadInput(f"{file}: no such chain in the study's cache (run esec study "
                            f"--out {folder} again)") from None
         except (OSError, ValueError, KeyError, TypeError) as e:
-            raise BadInput(f"{file}: not a cached chain ({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+            why = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise BadInput(f"{file}: not a cached chain ({why})") from None
     if len(chains) < 2:
         raise BadInput(f"{path}: Figure 5 compares actions: the study has only "
                        f"{', '.join(chains)}")
     return trials, chains
+
+
+def _percent(fraction) -> str:
+    return "-" if fraction is None else f"{100 * fraction:.0f} %"
 
 
 def report(data: dict) -> str:
@@ -93,7 +98,7 @@ def report(data: dict) -> str:
             f"{action:<14} {a['unique_at_column'] or '-':>9} "
             f"{f'{rng[0]}-{rng[1]}' if rng else '-':>8} {a['predicted_at_column'] or '-':>12} "
             f"{'-' if a['median_P'] is None else format(a['median_P'], '.1f'):>8} "
-            f"{'-' if a['mean_elapsed_fraction'] is None else format(100 * a['mean_elapsed_fraction'], '.0f') + ' %':>8}")
+            f"{_percent(a['mean_elapsed_fraction']):>8}")
     o, paper = data["overall"], data["paper"]
     frac = o["mean_elapsed_fraction"]
     lines.append(f"recognised after {'-' if frac is None else format(100 * frac, '.1f')} % of "

@@ -614,7 +614,8 @@ def push_over(variant: int = 0, timing: str = "natural"):
     angles = 0.5 * np.pi * np.linspace(0.0, 1.0, 9)
     points = [pivot_to_centre(a) for a in angles]
     step = fall / (len(angles) - 1)
-    drifts = {"block": [Submovement(t0 + k * step, t0 + (k + 1) * step, tuple(points[k + 1] - points[k]))
+    drifts = {"block": [Submovement(t0 + k * step, t0 + (k + 1) * step,
+                                    tuple(points[k + 1] - points[k]))
                         for k in range(len(angles) - 1)]}
     turns = {"block": [Submovement(t0, t0 + fall, (0.0, 0.5 * np.pi, 0.0))]}
     s.hold("watch", v.uniform(0.3, 0.9, 0.5))
@@ -638,7 +639,8 @@ def squash(variant: int = 0, timing: str = "natural"):
     s = _reach(v, top)
     s.hold("press", v.uniform(0.2, 0.6, 0.3))
     s.phase("squash")
-    _, t_flat = s.move((0.0, 0.0, flat_size[2] - size[2]), v.uniform(0.4, 0.9, 0.6, "squash seconds"))
+    press = v.uniform(0.4, 0.9, 0.6, "squash seconds")
+    _, t_flat = s.move((0.0, 0.0, flat_size[2] - size[2]), press)
     s.hold("hold down", v.uniform(0.2, 0.8, 0.4))
     s.phase("lift off")
     s.move((0.0, 0.0, 0.05), 0.6)

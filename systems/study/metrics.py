@@ -121,6 +121,12 @@ def confusion(trials: list[dict], actions: list[str], classes=()) -> dict:
     return {"true": list(actions), "predicted": predicted, "counts": counts}
 
 
+def summary_modes(summary: dict) -> list[str]:
+    """The modes of a summary, in the study's order (a summary from before ``modes`` was
+    kept: its ``overall`` keys)."""
+    return summary.get("modes") or list(summary["overall"])
+
+
 def _p_at_least(per_action: dict, first: str, second: str, strict: bool = False) -> dict:
     """Per action: ``first``'s median P at least (``strict``: above) ``second``'s; a mode
     with no correct trial has no P (it loses, and the other wins)."""

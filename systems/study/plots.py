@@ -6,9 +6,9 @@ from __future__ import annotations
 import os
 
 from esec_drake.output_files import save_figure
+from esec_drake.study.metrics import summary_modes
 
-# Each mode's colour (and colour map of its confusion matrix); the bars and points of
-# Figure 3A and 1D are drawn in this order
+# Each mode's colour (and colour map of its confusion matrix)
 COLOURS = {"esec": ("tab:red", "Reds"), "sec": ("tab:blue", "Blues"),
            "hmm": ("tab:green", "Greens")}
 
@@ -20,18 +20,13 @@ def _pyplot():
     return plt
 
 
-def _modes(summary: dict) -> list[str]:
-    present = summary.get("modes") or list(summary["overall"])
-    return [m for m in COLOURS if m in present]
-
-
 def plot_figure3a(trials: list[dict], summary: dict, path: str) -> None:
     """Median P per action, the modes side by side (ESEC red, SEC blue, HMM green),
     rank-ordered by the first mode's median, with every correct trial's P as a point."""
     import numpy as np
     plt = _pyplot()
     per = summary["per_action"]
-    modes = _modes(summary)
+    modes = summary_modes(summary)
     first = lambda a: per[a][modes[0]]["median_P"]
     actions = sorted(per, key=lambda a: -(first(a) if first(a) is not None else -1e9))
     x = np.arange(len(actions))
@@ -131,7 +126,7 @@ def plot_names(modes) -> list[str]:
 def write_plots(trials: list[dict], summary: dict, out: str) -> list[str]:
     """The figures of a study in folder ``out`` (Figure 3A, Figure 1D, a confusion matrix
     per mode); returns their paths."""
-    modes = _modes(summary)
+    modes = summary_modes(summary)
     paths = [os.path.join(out, n) for n in plot_names(modes)]
     plot_figure3a(trials, summary, paths[0])
     plot_figure1d(trials, paths[1])

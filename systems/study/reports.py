@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from esec_drake.study.metrics import summary_modes
+
 
 def _pct(x):
     return "   -  " if x is None else f"{100 * x:5.1f}%"
@@ -29,11 +31,6 @@ def _late(stats) -> str:
     return f"{text}; {stats['unknown']} never predicted"
 
 
-def _modes(summary: dict) -> list[str]:
-    """The modes of a summary, in the study's order (old summaries: their keys)."""
-    return summary.get("modes") or list(summary["overall"])
-
-
 # The per-action table's statistics: (heading, width, cell of a mode's stats)
 _STATS = (("acc", 8, lambda s: _pct(s["accuracy"])),
           ("P", 6, lambda s: _num(s["median_P"])),
@@ -53,7 +50,7 @@ def _heading(name: str, mode: str) -> str:
 def format_table(summary: dict) -> str:
     """The per-action table: accuracy, median P, median prediction vs oracle column and
     the share of trials later than the oracle, the modes side by side."""
-    modes = _modes(summary)
+    modes = summary_modes(summary)
     head = f"{'action':<12} {'n':>4}" + "".join(
         "  " + " ".join(f"{_heading(name, m):>{w}}" for m in modes) for name, w, _ in _STATS)
     lines = [head, "-" * len(head)]
@@ -82,7 +79,7 @@ def table1_text(summary: dict) -> str:
     the paper's numbers are means, with standard deviations); empty without both
     the ESEC and the SEC trials."""
     from esec_drake.resources import reference_file
-    if not {"esec", "sec"} <= set(_modes(summary)):
+    if not {"esec", "sec"} <= set(summary_modes(summary)):
         return ""
     with open(reference_file("paper_tables.json")) as f:
         paper = json.load(f)["table1_human_demonstration"]
@@ -124,7 +121,7 @@ def format_shifted(regimes: dict) -> str:
             f"{'median P':>8} {'later':>7}")
     lines = [head, "-" * len(head)]
     for name, summary in regimes.items():
-        for mode in _modes(summary):
+        for mode in summary_modes(summary):
             s = summary["overall"][mode]
             n = s["trials"] or 1
             lines.append(f"{name:<22} {mode.upper():<5} {_pct(s['accuracy']):>8} "
