@@ -3,6 +3,7 @@ a tracks file. Every scene (block world, robot cell) adds its front-end and chai
 
 No ``from __future__ import annotations`` here: yaml_load_typed reads the annotations of
 DepthNoiseConfig, which must stay types, not strings."""
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,13 @@ from esec_drake.perception.track_source import TrackSource
 from esec_drake.perception.tracks_file import Tracks
 
 PERCEPTIONS = ("camera", "oracle")
+# Mesa's software rasterizer (llvmpipe: this machine's EGL, and any machine's without a
+# GPU) splits each render over one thread per core by default. For our 320x240 images the
+# threads cost more than they save: the robots' game ran 14-19 % faster with the
+# rasterizing done in the rendering thread (docs/performance.md, 2026-12-25). Read when
+# the first render makes its EGL context, so setting it before that is enough; a value
+# the user set is kept.
+RASTERIZER_THREADS = ("LP_NUM_THREADS", "0")
 
 
 @dataclass
@@ -64,6 +72,7 @@ def add_perception(builder: DiagramBuilder, plant, scene_graph, config: CameraCo
     intrinsics = depth_camera.core().intrinsics()
     if perception == "camera":
         if sensor is None:
+            os.environ.setdefault(*RASTERIZER_THREADS)
             scene_graph.AddRenderer(config.renderer_name, MakeRenderEngineVtk(config.renderer_class))
             sensor = builder.AddNamedSystem(
                 f"rgbd_sensor_{config.name}",

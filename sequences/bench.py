@@ -41,6 +41,12 @@
     2 s), and between an answer and the next scene's first frame; a fresh browser
     profile per repeat. Beside them, the stimuli's sizes (target: a few MB at most).
 
+(j) Only with ``--rasterizer-threads``, and then alone: rows (b) at 320x240, (e) and (f),
+    each in a fresh process, with Mesa's rasterizer threads as this code sets them
+    (``LP_NUM_THREADS=0``: rasterized in the rendering thread) and as Mesa's default
+    (one per core), alternately (the order reversed every other repeat), ``--repeats``
+    times each: the medians and the median of each repeat's ratio.
+
 Figures (a)-(b) are frames per second of simulated 30 fps camera frames, the median of
 ``--repeats`` runs, and as a multiple of the 30 fps camera rate (>= 1 is real time).
 The machine is noisy: compare ratios within one run, not absolute numbers across runs.
@@ -208,6 +214,34 @@ def bench_cluster(repeats: int) -> dict:
     return seconds
 
 
+def bench_rasterizer_threads(repeats: int, seconds: float) -> dict:
+    """Rows (b) 320x240, (e) and (f) in fresh processes with LP_NUM_THREADS=0 and with
+    Mesa's default (one thread per core): per row and setting, every repeat's figure."""
+    import json
+    import os
+    import subprocess
+    rows = {"(b) camera pipeline 320x240, frames/s":
+            f"bench_scene('camera', 320, 240, {seconds}, 1)['fps']",
+            "(e) robot cell, one arm + camera, x real time":
+            "bench_robot_cell('camera', 1)['rtf']",
+            "(f) full loop, sequence 1, esec, x real time": "bench_game(1)['rtf']"}
+    settings = {"LP_NUM_THREADS=0": "0", f"LP_NUM_THREADS={os.cpu_count()} (Mesa's default)":
+                str(os.cpu_count())}
+    figures = {row: {label: [] for label in settings} for row in rows}
+    for k in range(repeats):
+        order = list(settings.items()) if k % 2 == 0 else list(settings.items())[::-1]
+        for row, call in rows.items():
+            for label, value in order:
+                print(f"(j) {k + 1}/{repeats} {row.split(',')[0]}, {label} ...", flush=True)
+                code = f"import json; from esec_drake.cli.bench import *; print(json.dumps({call}))"
+                run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                     env={**os.environ, "LP_NUM_THREADS": value})
+                if run.returncode:
+                    raise RuntimeError(f"{row} with {label} failed:\n" + run.stderr[-2000:])
+                figures[row][label].append(json.loads(run.stdout.splitlines()[-1]))
+    return figures
+
+
 def bench_human_study(repeats: int) -> dict:
     """Seconds from opening the page to the consent page, to the first trial ready and
     to its first frame; from an answer to the next frame; and the stimuli's sizes."""
@@ -274,6 +308,9 @@ def parser() -> CommandParser:
     p.add_argument("--cluster", action="store_true",
                    help="only (i): the 300-trial oracle study in pools of 2 and 1 and on "
                         "Dask LocalClusters of 2 and 1 workers (about 8 minutes per repeat)")
+    p.add_argument("--rasterizer-threads", action="store_true",
+                   help="only (j): rows (b), (e), (f) with Mesa's rasterizer threads off (as "
+                        "this code sets them) and at Mesa's default (about 4 minutes per repeat)")
     p.add_argument("--human-study", action="store_true",
                    help="only (h): the human experiment's page load in headless Chromium")
     return p
@@ -308,6 +345,21 @@ def bench(args) -> int:
             ratios = [statistics.median(a[i] / b[i] for a, b in zip(t[slow], t[fast]))
                       for i in (0, 1)]
             print(f"{'    ' + what:44} {ratios[0]:8.2f} {ratios[1]:13.2f}  {target}")
+        return 0
+    if args.rasterizer_threads:
+        try:
+            figures = bench_rasterizer_threads(args.repeats, args.seconds)
+        except RuntimeError as e:
+            log.error("%s", e)
+            return EXIT_UNFINISHED
+        for row, runs in figures.items():
+            (new, a), (old, b) = runs.items()
+            print(row)
+            for label, values in runs.items():
+                each = ", ".join(f"{v:.2f}" for v in values)
+                print(f"    {label:40} {statistics.median(values):8.2f}  (each run: {each})")
+            ratio = statistics.median(x / y for x, y in zip(a, b))
+            print(f"    {'ratio, ' + new.split()[0] + ' / default':40} {ratio:8.2f}")
         return 0
     if args.human_study:
         r = bench_human_study(args.repeats)
