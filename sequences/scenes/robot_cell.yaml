@@ -29,10 +29,11 @@ robots:
   left: { arm: left_iiwa, hand: left_hand, heading_deg: 0.0 }
   right: { arm: right_iiwa, hand: right_hand, heading_deg: 180.0 }
 plant:
-  # 0.01 s: the boxes' plates are compliant Convex shapes (models/robot_cell/box.sdf),
-  # at rest to 0.5 mm for steps up to 0.02 s; 0.01 s keeps a grasp weld (SAP: softer as
-  # the step grows) within ~3 mm of its target, and costs half of what 0.005 s does.
-  time_step: 0.01
+  # 0.02 s: the boxes' plates are compliant Convex shapes (models/robot_cell/box.sdf),
+  # at rest to 0.5 mm for steps up to 0.02 s. The game's chains at 0.02 s are as near
+  # those at 0.005 s as at 0.01 s (nearer: docs/performance.md, 2026-12-25), the robot
+  # matrix succeeds, and the plant costs half of what it did at 0.01 s.
+  time_step: 0.02
   discrete_contact_approximation: sap
   contact_model: hydroelastic_with_fallback
 camera:
