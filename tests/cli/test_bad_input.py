@@ -155,7 +155,7 @@ CASES = {
     "run/cell-grasp-tolerance": (run_cli, lambda t: [sequence(t, cell=cell(
         t, "grasp_tolerance: 0.015", "grasp_tolerance: -1"))], "grasp_tolerance: must be > 0"),
     "run/cell-time-step": (run_cli, lambda t: [sequence(t, cell=cell(
-        t, "time_step: 0.01", "time_step: 0"))], "plant.time_step: must be > 0"),
+        t, "time_step: 0.02", "time_step: 0"))], "plant.time_step: must be > 0"),
     "run/cell-speed": (run_cli, lambda t: [sequence(t, cell=cell(
         t, "average_speed: 0.09", "average_speed: 0"))], "motion.average_speed"),
     "robot-action/cell-perception": (robot_cli, lambda t: [
