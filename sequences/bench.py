@@ -325,6 +325,12 @@ def bench(args) -> int:
     in_range(args.seconds, "--seconds", 0.5, 120.0)
     if args.study_baseline is not None and not args.study_baseline.strip():
         raise BadInput("--study-baseline: give a git revision")
+    alone = [name for name, given in (("--study-baseline", args.study_baseline is not None),
+                                      ("--cluster", args.cluster),
+                                      ("--rasterizer-threads", args.rasterizer_threads),
+                                      ("--human-study", args.human_study)) if given]
+    if len(alone) > 1:
+        raise BadInput(f"{' and '.join(alone)}: each runs alone; give one of them")
     if args.cluster:
         try:
             t = bench_cluster(args.repeats)

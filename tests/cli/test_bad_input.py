@@ -236,6 +236,8 @@ CASES = {
     "study/out-empty": (study_cli, lambda t: ["--out", ""], "must not be empty"),
     "demo/out-empty": (demo_cli, lambda t: ["--out", ""], "must not be empty"),
     "bench/study-baseline-empty": (bench_cli, lambda t: ["--study-baseline", ""], "revision"),
+    "bench/two-that-run-alone": (bench_cli, lambda t: ["--cluster", "--rasterizer-threads"],
+                                 "each runs alone"),
     "study/jobs": (study_cli, lambda t: ["--jobs", "0", "--out", str(t / "o")], "--jobs"),
     "robot-action/scenario": (robot_cli, lambda t: ["--action", "hide", "--robot", "left",
                                                     "--scenario", raw(t, "a: [\n")],
