@@ -26,8 +26,8 @@ from esec_drake.perception.tracks_file import Tracks
 PERCEPTIONS = ("camera", "oracle")
 # Mesa's software rasterizer (llvmpipe: this machine's EGL, and any machine's without a
 # GPU) splits each render over one thread per core by default. For our 320x240 images the
-# threads cost more than they save: the robots' game ran 14-19 % faster with the
-# rasterizing done in the rendering thread (docs/performance.md, 2026-12-25). Read when
+# threads cost more than they save: with the rasterizing done in the rendering thread the
+# robot cell ran 1.19x and the game 1.16x faster (docs/performance.md, 2026-12-25). Read when
 # the first render makes its EGL context, so setting it before that is enough; a value
 # the user set is kept.
 RASTERIZER_THREADS = ("LP_NUM_THREADS", "0")
