@@ -30,9 +30,9 @@ robots:
   right: { arm: right_iiwa, hand: right_hand, heading_deg: 180.0 }
 plant:
   # 0.02 s: the boxes' plates are compliant Convex shapes (models/robot_cell/box.sdf),
-  # at rest to 0.5 mm for steps up to 0.02 s. The game's chains at 0.02 s are as near
-  # those at 0.005 s as at 0.01 s (nearer: docs/performance.md, 2026-12-25), the robot
-  # matrix succeeds, and the plant costs half of what it did at 0.01 s.
+  # at rest to 0.5 mm for steps up to 0.02 s. The games' chains and outcomes at 0.02 s
+  # are nearer those of a 0.005 s step than 0.01 s's were (docs/performance.md,
+  # 2026-12-25), the robot matrix succeeds, and the plant costs half of what 0.01 s did.
   time_step: 0.02
   discrete_contact_approximation: sap
   contact_model: hydroelastic_with_fallback

@@ -7,8 +7,11 @@ others are written here the same way: a function ``(variant, timing="natural") -
 BlockWorldAction`` with the variability of ``actions.Variation`` (positions, sizes,
 approach, grip, carry, pauses, speeds, distractors). ``FIGURE5`` lists all 35 by the
 caption's number; ``ALL_ACTIONS`` maps every name to its function. Each script says what
-happens to the objects, as a person would do it; none is timed to make the encoder give
-a column.
+happens to the objects, as a person would do it, with two exceptions sized by the
+encoder, to be undone when the chain rules can see them: hit_flick's contact lasts
+0.25-0.45 s (a real flick's 50-100 ms is shorter than the flicker time, 0.2 s, and would
+be dropped), and push_on_top's board is 1.5-2.5 cm high (on a thinner one the block stays
+within the touch tolerance, 1 cm, of the table).
 """
 from __future__ import annotations
 
@@ -549,7 +552,8 @@ def _pour(name: str, variant: int, timing: str, into_cup: bool, together: bool):
     v, s, objects, rest, t_out, floor, target = _pour_script(name, variant, timing,
                                                              into_cup, lift)
     liquid, cup = boxes(s)
-    v.uniform(0.04, 0.08, 0.05, "fall height")   # kept in this pass's style too
+    # drawn again and unused: this second pass's later draws must be the first pass's
+    v.uniform(0.04, 0.08, 0.05, "fall height")
     centre = 0.5 * (liquid[:3] + liquid[3:])
     width = liquid[3] - liquid[0]
     if into_cup:   # onto the other cup's floor, in its middle
