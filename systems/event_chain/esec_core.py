@@ -18,10 +18,21 @@ Columns (docs/design.md section "Event chain columns"): the paper makes a new co
 whenever a relation changes. The 30 cells are computed every frame and each is
 debounced on its own: a new value that reverts within ``flicker_time`` is flicker and is
 dropped; one that persists, or that gives way to a third value rather than reverting,
-is a change, dated at its onset (the first frame with the new value). Changes whose onsets lie within ``merge_window`` of the earliest one share a
-column, stamped with that earliest onset; a later change makes the next column. Nothing
-waits for the whole table to be quiet, so a grasp and the lift 0.1 s after it are two
-columns, and a motion during which some DSR cell keeps changing hides no event.
+is a change, dated at its onset (the first frame with the new value). Changes whose
+onsets lie within ``merge_window`` of the earliest one share a column, stamped with that
+earliest onset; a later change makes the next column, and so does a second change of a
+T/N cell (a touch and its end, a touch and the split it makes, are two events however
+close). Nothing waits for the whole table to be quiet, so a grasp and the lift 0.1 s
+after it are two columns, and a motion during which some DSR cell keeps changing hides
+no event.
+
+A hit is the exception to flicker: a touch shorter than ``flicker_time`` after which an
+object of the pair, still when the touch began, is seen moving (the two apart, and it
+carried by nothing else that moves) by ``flicker_time`` after the touch ended, is a
+touch and its end (a flick, a knock: the impulse lasts 50-100 ms). Its touch gives roles as a longer one does, and the T/N and
+SSR values its pair took while it lasted are changes; the cells since its onset are
+recomputed once it is known, as for a role. A graze moves nothing, and camera noise does
+not shift a box by the stable distance (``RelationFrame.moved``).
 
 A T/N or SSR change makes a column; a DSR change does so only as
 ``RelationParams.dsr_columns`` says (by default when one of two objects starts or stops
@@ -103,7 +114,11 @@ class ChainState(SharedWhenCopied):
     ``cells`` is the columns' debouncing (``CellTracks``). ``recent`` keeps, for the frames
     since the oldest touch change not yet confirmed, each relation frame with the
     ``CellTracks`` from before it: a role is confirmed ``flicker_time`` after its touch,
-    and the cells since then are recomputed with it.
+    and the cells since then are recomputed with it. ``touch_still[a, b]``: object a was
+    still at the onset of the raw touch change of (a, b) now timed. ``brief`` holds the
+    touches shorter than ``flicker_time`` that may yet prove to be hits, as (onset t,
+    onset frame, end t, end frame, a, b, a still, b still); ``hits`` the hits confirmed
+    (onset t, end t, a, b), kept while the cells since their onset may be recomputed.
     """
 
     names: tuple[str, ...]
@@ -118,6 +133,9 @@ class ChainState(SharedWhenCopied):
     hand_first: float | None = None
     hand_last: float | None = None
     recent: tuple = ()
+    touch_still: np.ndarray | None = None
+    brief: tuple = ()
+    hits: tuple = ()
 
     @property
     def columns(self) -> tuple[EsecColumn, ...]:
@@ -140,24 +158,56 @@ def initial_state(names, kinds) -> ChainState:
 
 
 def _debounce_touch(state: ChainState, frame: RelationFrame, flicker_time: float):
-    """Confirm raw touch changes that persisted ``flicker_time``.
+    """Confirm raw touch changes that persisted ``flicker_time``, and hits.
 
-    Returns the new (touch, touch_raw, touch_since, touch_since_frame) and the confirmed
-    events as (onset t, onset frame, i, j, now touching), oldest first. Pairs with an
-    object out of sight keep their last raw value.
+    A touch that ends sooner is flicker unless it is a hit: an object of the pair that
+    was still when the touch began is seen moving, the two apart again and it in touch
+    with nothing else that moves, by ``flicker_time`` after the touch ended (a flick, a
+    knock). A hand that grazes a block
+    leaves it where it was, and camera noise does not shift a box by the stable distance;
+    a pair that touches again before that was flickering into its touch.
+
+    Returns the new (touch, touch_raw, touch_since, touch_since_frame, touch_still,
+    brief), the confirmed events as (onset t, onset frame, i, j, now touching), oldest
+    first (a hit gives two, its touch and its end), and the hits confirmed now. Pairs
+    with an object out of sight keep their last raw value.
     """
+    n = len(state.names)
     vis = frame.visible[:, None] & frame.visible[None, :]
     raw = np.where(vis, frame.touching, state.touch_raw)
     changed = raw != state.touch_raw
     since = np.where(changed, frame.t, state.touch_since)
     since_frame = np.where(changed, frame.frame, state.touch_since_frame)
+    was_still = state.touch_still if state.touch_still is not None else np.zeros((n, n), bool)
+    moved = frame.moved
+    still = was_still if moved is None else np.where(changed, ~moved[:, None], was_still)
     differs = raw != state.touch
     confirm = differs & (frame.t - since >= flicker_time - _EPS)
-    events = sorted((float(since[a, b]), int(since_frame[a, b]), int(a), int(b), bool(raw[a, b]))
-                    for a, b in zip(*np.nonzero(np.triu(confirm, 1))))
+    events = [(float(since[a, b]), int(since_frame[a, b]), int(a), int(b), bool(raw[a, b]))
+              for a, b in zip(*np.nonzero(np.triu(confirm, 1)))]
     touch = np.where(confirm, raw, state.touch)
+    brief = [e for e in state.brief if not raw[e[4], e[5]]]
+    hits = []
+    if moved is not None:
+        ended = changed & ~raw & ~state.touch  # a touch that ended before it was confirmed
+        brief += [(float(state.touch_since[a, b]), int(state.touch_since_frame[a, b]),
+                   frame.t, frame.frame, int(a), int(b), bool(was_still[a, b]),
+                   bool(was_still[b, a])) for a, b in zip(*np.nonzero(np.triu(ended, 1)))]
+        # Set moving by the touch, not carried: in touch with nothing else that moves (a
+        # knife the hand lifts off a piece it rested on moves with the hand).
+        carried = (raw & moved[None, :] & ~np.eye(n, dtype=bool)).any(axis=1)
+        set_moving = moved & ~carried
+        waiting = []
+        for entry in brief:
+            t0, f0, t1, f1, a, b, still_a, still_b = entry
+            if (still_a and set_moving[a]) or (still_b and set_moving[b]):
+                hits.append((t0, t1, a, b))
+                events += [(t0, f0, a, b, True), (t1, f1, a, b, False)]
+            elif frame.t - t1 < flicker_time - _EPS:
+                waiting.append(entry)
+        brief = waiting
     since = np.where(differs & ~confirm, since, np.nan)
-    return touch, raw, since, since_frame, events
+    return touch, raw, since, since_frame, still, tuple(brief), sorted(events), hits
 
 
 def _assign_roles(state: ChainState, events, roles: list, onsets: list):
@@ -231,9 +281,21 @@ def _confirmed_onset(tracks: CellTracks, i: int, old, new, onset: tuple, last_ch
     return _frame_at_or_after(tracks.frames, at)
 
 
+def _hit_cells(hits: tuple, roles) -> tuple:
+    """(cell, onset t, end t) of the T/N and SSR cells of each hit's pair, for ``roles``."""
+    out = []
+    for t0, t1, a, b in hits:
+        for k, (ra, rb) in enumerate(_PAIR_ROLES):
+            if {roles[ra], roles[rb]} == {a, b}:
+                out += [(k, t0, t1), (_N + k, t0, t1)]
+    return tuple(out)
+
+
 def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
-                    params: RelationParams) -> CellTracks:
-    """One frame of per-cell debouncing: new confirmed changes go to ``pending``."""
+                    params: RelationParams, hit_cells: tuple = ()) -> CellTracks:
+    """One frame of per-cell debouncing: new confirmed changes go to ``pending``.
+    ``hit_cells`` (``_hit_cells``): a value that a hit's pair took while the hit lasted is
+    a change, however brief."""
     now = (frame.t, frame.frame)
     if tracks.value[0] is None:  # the first frame: every cell starts here
         pending = tuple((frame.t, frame.frame, i, c) for i, c in enumerate(cells))
@@ -253,9 +315,12 @@ def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
         candidate[i] = since[i] = None
 
     for i, c in enumerate(cells):
-        if c == value[i]:  # back to the confirmed value: what came between was flicker
-            candidate[i] = since[i] = None
-            continue
+        if c == value[i]:  # back to the confirmed value: what came between was flicker ...
+            if candidate[i] is None or not any(
+                    k == i and t0 - _EPS <= since[i][0] < t1 for k, t0, t1 in hit_cells):
+                candidate[i] = since[i] = None
+                continue
+            confirm(i, candidate[i], since[i])  # ... or a hit, and this is its end
         if candidate[i] is not None and c != candidate[i]:
             # the new value went on to a third one instead of reverting: it was a change
             # (a knife that touches the bread and splits it at once: T, then X)
@@ -310,7 +375,14 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
         first = next((e[0] for e, m in zip(pending, makes) if m), None)
         if first is None or not (flush or t - first >= delay - _EPS):
             break
-        group = [e for e in pending if e[0] <= first + params.merge_window + _EPS]
+        # A T/N cell changes once in a column: a touch and its end (a hit's, however
+        # brief) are two events.
+        group, in_group = [], set()
+        for e in pending:
+            if e[0] > first + params.merge_window + _EPS or (e[2] < _N and e[2] in in_group):
+                break
+            group.append(e)
+            in_group.add(e[2])
         pending = pending[len(group):]
         cells = list(cells) if cells is not None else [None] * _CELLS
         for _, _, i, value in group:
@@ -330,12 +402,12 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
 
 
 def _advance_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
-                   params: RelationParams) -> CellTracks:
+                   params: RelationParams, hit_cells: tuple = ()) -> CellTracks:
     # a DSR stop confirmed now is dated at most dsr_window before a candidate onset up to
     # flicker_time old; keep that far back, and a little more for frame-time rounding
     horizon = frame.t - (params.dsr_window + params.flicker_time + params.merge_window) - 0.1
     frames = tuple(f for f in tracks.frames if f[0] >= horizon) + ((frame.t, frame.frame),)
-    tracks = _debounce_cells(replace(tracks, frames=frames), cells, frame, params)
+    tracks = _debounce_cells(replace(tracks, frames=frames), cells, frame, params, hit_cells)
     return _close_columns(tracks, frame.t, params)
 
 
@@ -348,36 +420,45 @@ def step(state: ChainState, frame: RelationFrame, params: RelationParams) -> Cha
         cells = _close_columns(state.cells, frame.t, params)
         return state if cells is state.cells else replace(state, cells=cells)
     seen = state.seen | frame.visible
-    touch, touch_raw, touch_since, since_frame, events = _debounce_touch(
-        state, frame, params.flicker_time)
+    touch, touch_raw, touch_since, since_frame, still, brief, events, new_hits = \
+        _debounce_touch(state, frame, params.flicker_time)
     roles = list(state.roles)
-    role_onsets: list = []
-    _assign_roles(state, events, roles, role_onsets)
+    replay_onsets = [(h[0], None) for h in new_hits]
+    _assign_roles(state, events, roles, replay_onsets)
     roles = tuple(roles)
 
-    # Keep the frames back to the oldest touch change pending or confirmed now: confirmation
-    # comes on the first frame at least flicker_time after the onset, which can be later
-    # than that (a frame period not dividing flicker_time, e.g. 25 fps), and the replay
-    # below must reach back to the onset itself.
+    # Keep the frames back to the oldest touch change pending or confirmed now, or brief
+    # touch not yet decided: confirmation comes on the first frame at least flicker_time
+    # after the onset, which can be later than that (a frame period not dividing
+    # flicker_time, e.g. 25 fps), and the replay below must reach back to the onset itself.
     onsets = [e[0] for e in events] + [float(s) for s in touch_since[np.isfinite(touch_since)]]
+    onsets += [e[0] for e in brief]
     keep_from = min(onsets, default=frame.t)
     recent = [entry for entry in state.recent if entry[0].t >= keep_from - _EPS]
+    # A hit's cells are told apart from flicker as long as one of them may still revert
+    # (flicker_time after its end) or be recomputed.
+    hits = tuple(h for h in state.hits + tuple(new_hits)
+                 if h[1] >= min(keep_from, frame.t - params.flicker_time) - _EPS)
     tracks, replayed = state.cells, [frame]
-    if role_onsets:
-        # Recompute the cells since the new role's touch began, as if known from then on.
-        onset = min(role_onsets)[0]
+    if replay_onsets:
+        # Recompute the cells since the new role's touch or the hit began, as if known
+        # from then on.
+        onset = min(t for t, _ in replay_onsets)
         first = next((k for k, (f, _) in enumerate(recent) if f.t >= onset - _EPS), len(recent))
         if first < len(recent):
             tracks = recent[first][1]
             replayed = [f for f, _ in recent[first:]] + [frame]
             recent = recent[:first]
+    hit_cells = _hit_cells(hits, roles)
     for past in replayed:
         recent.append((past, tracks))
-        tracks = _advance_cells(tracks, column_cells(past, roles, seen), past, params)
+        tracks = _advance_cells(tracks, column_cells(past, roles, seen), past, params,
+                                hit_cells)
     return replace(state, roles=roles, seen=seen, touch=touch, touch_raw=touch_raw,
                    touch_since=touch_since, touch_since_frame=since_frame, cells=tracks,
                    hand_first=frame.t if state.hand_first is None else state.hand_first,
-                   hand_last=frame.t, recent=tuple(recent))
+                   hand_last=frame.t, recent=tuple(recent), touch_still=still, brief=brief,
+                   hits=hits)
 
 
 def to_esec(state: ChainState, flush: bool = False, params: RelationParams | None = None) -> Esec:

@@ -28,6 +28,9 @@ class RelationFrame(SharedWhenCopied):
     ``touching`` is symmetric. ``ssr[i, j]`` reads "object i is <ssr> object j" (e.g. "Ab":
     i is above j; "To": i is on top of and touches j). ``dsr`` is symmetric. Entries that
     involve an object not visible now are meaningless (the accumulator writes A, U or X).
+    ``moved`` is (n,): whether each object's box moved more than the stable distance over
+    the DSR window (what its DSR cells are made of; the ground never moves). None when
+    not known (frames written by hand): the event chain then sees no hit.
     """
 
     t: float
@@ -39,6 +42,7 @@ class RelationFrame(SharedWhenCopied):
     touching: np.ndarray
     ssr: np.ndarray
     dsr: np.ndarray
+    moved: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

@@ -336,7 +336,7 @@ def relation_frame(obs, history, rotation: np.ndarray, params: RelationParams,
     moved &= np.array([k != "ground" for k in obs.kinds])
     dsr = dynamic_relations(gaps, past.gaps, moved, touching, params)
     frame = RelationFrame(obs.t, obs.frame, tuple(obs.names), tuple(obs.kinds), visible,
-                          np.asarray(obs.destroyed, dtype=bool), touching, ssr, dsr)
+                          np.asarray(obs.destroyed, dtype=bool), touching, ssr, dsr, moved)
     return frame, snapshot
 
 

@@ -27,9 +27,10 @@ ROW = {p: i for i, p in enumerate(PAIRS)}  # "H,1" -> 0, ... "3,G" -> 9
 
 
 def frame(k, touching=(), hidden=(), destroyed=(), ssr=None, dsr=None, fps=FPS,
-          names=NAMES, kinds=KINDS) -> RelationFrame:
+          names=NAMES, kinds=KINDS, moved=None) -> RelationFrame:
     """Frame k (t = k / fps). ``touching``: pairs of names; ``ssr``: {(a, b): value} sets
-    ssr[a, b] only; ``dsr``: {(a, b): value} sets both orders."""
+    ssr[a, b] only; ``dsr``: {(a, b): value} sets both orders; ``moved``: the names of the
+    objects moving (None: not known, as in every frame written before hits were seen)."""
     n = len(names)
     ix = {m: i for i, m in enumerate(names)}
     touch = np.zeros((n, n), bool)
@@ -45,7 +46,9 @@ def frame(k, touching=(), hidden=(), destroyed=(), ssr=None, dsr=None, fps=FPS,
         d[ix[a], ix[b]] = d[ix[b], ix[a]] = v
     visible = np.array([m not in hidden for m in names])
     gone = np.array([m in destroyed for m in names])
-    return RelationFrame(k / fps, k, tuple(names), tuple(kinds), visible, gone, touch, s, d)
+    moving = None if moved is None else np.array([m in moved for m in names])
+    return RelationFrame(k / fps, k, tuple(names), tuple(kinds), visible, gone, touch, s, d,
+                         moving)
 
 
 def run(frames) -> esec_core.ChainState:
@@ -522,6 +525,80 @@ def test_a_short_touch_before_hiding_gives_T_then_A():
     assert esec.roles["2"] == "cube"
     assert [c.frame for c in esec.columns] == [0, 60, 69]
     assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", "T", "A"]
+
+
+def flick(touch_frames, moving=(), retouch=None):
+    """The hand strikes the cube at frame 30 for ``touch_frames`` frames and leaves it;
+    the cube moves in the frames ``moving``; ``retouch``: the hand touches it again from
+    that frame on, for good."""
+    def make(k):
+        t = set(ON_TABLE)
+        if 30 <= k < 30 + touch_frames or (retouch is not None and k >= retouch):
+            t.add(("hand", "cube"))
+        return frame(k, t, moved=("hand", "cube") if k in moving else ("hand",))
+    return make
+
+
+@pytest.mark.parametrize("touch_frames", [1, 2, 3, 5])
+def test_a_brief_touch_that_sets_the_object_moving_is_a_hit(touch_frames):
+    """A flick: the hand's touch lasts 1-5 frames (33-167 ms, under flicker_time) and
+    the cube, still until then, slides away: role 1 and two columns, the touch and its
+    end, even when they are closer than the merge window."""
+    end = 30 + touch_frames
+    esec = encode(flick(touch_frames, moving=range(end + 2, end + 22)), 120)
+    assert esec.roles["1"] == "cube"
+    assert [c.frame for c in esec.columns] == [0, 30, end]
+    assert [c.tn[ROW["H,1"]] for c in esec.columns] == ["U", "T", "N"]
+
+
+def test_a_hit_on_an_object_that_already_has_its_role():
+    """The hand grasps the cube and lets go (not moving it), then flicks it: the flick's
+    touch and its end are columns of H,1 too."""
+    def make(k):
+        t = set(ON_TABLE)
+        if 10 <= k < 50 or 90 <= k < 93:
+            t.add(("hand", "cube"))
+        return frame(k, t, moved=("hand", "cube") if 95 <= k < 115 else ("hand",))
+
+    esec = encode(make, 160)
+    assert [c.frame for c in esec.columns] == [0, 10, 50, 90, 93]
+    assert [c.tn[ROW["H,1"]] for c in esec.columns] == ["U", "T", "N", "T", "N"]
+
+
+@pytest.mark.parametrize("case", ["graze", "already moving", "touches again",
+                                  "moves too late", "motion not known"])
+def test_a_brief_touch_that_moves_nothing_is_flicker(case):
+    """A graze leaves the cube where it was; a cube already sliding when touched was not
+    set moving by the touch; a touch just before the grasp flickers into it; a cube that
+    starts to move more than flicker_time after the touch ended was moved by something
+    else; frames that do not say what moved (written by hand) see no hit."""
+    make = {"graze": flick(3),
+            "already moving": flick(3, moving=range(0, 60)),
+            "touches again": flick(3, moving=range(45, 65), retouch=36),
+            "moves too late": flick(3, moving=range(33 + 7, 60)),
+            "motion not known": lambda k: frame(k, _pairs(flick(3)(k)))}[case]
+    esec = encode(make, 120)
+    if case == "touches again":
+        assert [c.frame for c in esec.columns] == [0, 36]
+        assert [c.tn[ROW["H,1"]] for c in esec.columns] == ["U", "T"]
+    else:
+        assert esec.roles["1"] is None
+        assert [c.frame for c in esec.columns] == [0]
+
+
+def test_a_brief_touch_of_a_carried_object_is_not_a_hit():
+    """The hand holds the cube still, the cube rests on the box for 3 frames, then the
+    hand lifts it away: the cube starts moving after a brief touch, but the hand carries
+    it; the box never moves. The touch is flicker: the box gets no role."""
+    def make(k):
+        t = set(ON_TABLE) | {("hand", "cube")}
+        if 30 <= k < 33:
+            t.add(("cube", "box"))
+        return frame(k, t, moved=("hand", "cube") if k >= 35 else ())
+
+    esec = encode(make, 120)
+    assert esec.roles["1"] == "cube" and esec.roles["2"] is None
+    assert [c.frame for c in esec.columns] == [0]
 
 
 def test_a_dynamic_stop_is_dated_a_window_back():
