@@ -17,7 +17,7 @@ paper's Figure 1 hide). No choreography is timed to make the encoder produce a c
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -513,7 +513,7 @@ def _mirrored(chor: Choreography, side: float) -> Choreography:
     flip = np.array([-1.0, 1.0, 1.0])
     axial = np.array([1.0, -1.0, -1.0])   # a rotation vector is axial: v -> -M v
     move = lambda p, f: SubmovementPath(tuple(np.asarray(p.start) * f),
-                                        tuple(Submovement(m.t0, m.t1, tuple(np.asarray(m.delta) * f))
+                                        tuple(replace(m, delta=tuple(np.asarray(m.delta) * f))
                                               for m in p.moves))
     return Choreography(chor.sizes, {k: tuple(np.asarray(v) * flip) for k, v in chor.rest.items()},
                         {k: move(p, flip) for k, p in chor.paths.items()}, chor.grasps, chor.hand,

@@ -20,18 +20,34 @@ def min_jerk(s: np.ndarray) -> np.ndarray:
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
+def glide(s: np.ndarray) -> np.ndarray:
+    """Progress s(2 - s) for s in [0, 1] (clipped): full speed at the start, slowing
+    evenly to rest, as an object slides on under friction once it has been struck."""
+    s = np.clip(s, 0.0, 1.0)
+    return s * (2.0 - s)
+
+
+PROFILES = {"min_jerk": min_jerk, "glide": glide}
+
+
 @dataclass(frozen=True)
 class Submovement:
-    """One minimum-jerk displacement ``delta`` over [t0, t1] seconds: metres (world xyz)
-    for a position path, radians (a rotation vector) for a turn path."""
+    """One displacement ``delta`` over [t0, t1] seconds: metres (world xyz) for a
+    position path, radians (a rotation vector) for a turn path. ``profile`` is how it
+    progresses: "min_jerk" (rest to rest, a hand's reach) or "glide" (``glide``: an
+    object sliding on after a hit)."""
 
     t0: float
     t1: float
     delta: tuple[float, ...]
+    profile: str = "min_jerk"
 
     def __post_init__(self):
         if not self.t1 > self.t0:
             raise ValueError(f"submovement needs t1 > t0, got [{self.t0}, {self.t1}]")
+        if self.profile not in PROFILES:
+            raise ValueError(f"submovement profile must be one of {tuple(PROFILES)}, "
+                             f"got {self.profile!r}")
 
 
 @dataclass(frozen=True)
@@ -50,7 +66,8 @@ class SubmovementPath:
     def at(self, t: float) -> np.ndarray:
         p = np.array(self.start, dtype=float)
         for m in self.moves:
-            p += min_jerk((t - m.t0) / (m.t1 - m.t0)) * np.asarray(m.delta, dtype=float)
+            p += PROFILES[m.profile]((t - m.t0) / (m.t1 - m.t0)) * np.asarray(m.delta,
+                                                                             dtype=float)
         return p
 
 

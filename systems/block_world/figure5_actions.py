@@ -7,11 +7,9 @@ others are written here the same way: a function ``(variant, timing="natural") -
 BlockWorldAction`` with the variability of ``actions.Variation`` (positions, sizes,
 approach, grip, carry, pauses, speeds, distractors). ``FIGURE5`` lists all 35 by the
 caption's number; ``ALL_ACTIONS`` maps every name to its function. Each script says what
-happens to the objects, as a person would do it, with two exceptions sized by the
-encoder, to be undone when the chain rules can see them: hit_flick's contact lasts
-0.25-0.45 s (a real flick's 50-100 ms is shorter than the flicker time, 0.2 s, and would
-be dropped), and push_on_top's board is 1.5-2.5 cm high (on a thinner one the block stays
-within the touch tolerance, 1 cm, of the table).
+happens to the objects, as a person would do it, with one exception sized by the
+encoder, to be undone when the chain rules can see it: push_on_top's board is 1.5-2.5 cm
+high (on a thinner one the block stays within the touch tolerance, 1 cm, of the table).
 """
 from __future__ import annotations
 
@@ -269,9 +267,8 @@ def push_down(variant: int = 0, timing: str = "natural"):
 
 def hit_flick(variant: int = 0, timing: str = "natural"):
     """Hit / flick: the hand strikes a block from the side, following through for a
-    moment, and the block slides on alone across the table and stops; the hand stops
-    where it struck and leaves. The contact lasts 0.25-0.45 s (the chain rules drop a
-    touch shorter than their flicker time, 0.2 s: a hit must last that long to be seen)."""
+    moment (50-100 ms in contact), and the block slides on alone across the table and
+    stops; the hand stops where it struck and leaves."""
     v = Variation("hit_flick", variant, timing)
     size, block = _block(v, "block", -0.06)
     v.carry_path()
@@ -280,7 +277,7 @@ def hit_flick(variant: int = 0, timing: str = "natural"):
     start = touch - np.array([0.06, 0.0, 0.0])
     s = _reach(v, start)                             # comes in to strike from 6 cm
     s.phase("strike")
-    contact = v.uniform(0.25, 0.45, 0.3, "contact")
+    contact = v.uniform(0.05, 0.1, 0.07, "contact")
     s.move((0.06, 0.0, 0.0), 0.35)                   # the strike, arriving fast
     follow = v.uniform(0.015, 0.03, 0.02, "follow through")
     s.take("block")                                  # the block moves with the hand ...
@@ -288,7 +285,7 @@ def hit_flick(variant: int = 0, timing: str = "natural"):
     s.let_go()
     slide = v.uniform(0.06, 0.14, 0.10, "slide")
     glide = v.uniform(0.6, 1.2, 0.9, "glide seconds")
-    drifts = {"block": [Submovement(s.t, s.t + glide, (slide, 0.0, 0.0))]}
+    drifts = {"block": [Submovement(s.t, s.t + glide, (slide, 0.0, 0.0), "glide")]}
     s.hold("after the hit", v.uniform(0.3, 0.9, 0.5))
     s.phase("leave")
     s.move(LEAVE, LEAVE_SECONDS)

@@ -57,3 +57,20 @@ def test_a_variant_is_reproducible_and_differs_from_others(action):
     np.testing.assert_array_equal(a.choreography.boxes(names, 3.0), b.choreography.boxes(names, 3.0))
     assert a.duration == b.duration and a.style == b.style
     assert a.duration != c.duration or a.names != c.names
+
+
+def test_a_glide_starts_at_speed_and_comes_to_rest():
+    """The struck block's slide: at full speed (twice the mean) when let go, at rest at
+    the end; a reach (min_jerk) starts and ends at rest. An unknown profile is refused."""
+    from esec_drake.block_world.choreography import Submovement, SubmovementPath
+    dt = 1e-4
+    for profile, start_speed in (("glide", 2.0), ("min_jerk", 0.0)):
+        path = SubmovementPath((0.0, 0.0, 0.0), (Submovement(1.0, 2.0, (1.0, 0.0, 0.0),
+                                                             profile),))
+        x = lambda t: path.at(t)[0]
+        assert x(0.5) == 0.0 and x(1.0) == 0.0 and x(2.0) == pytest.approx(1.0)
+        assert x(3.0) == pytest.approx(1.0)
+        assert (x(1.0 + dt) - x(1.0)) / dt == pytest.approx(start_speed, abs=1e-3)
+        assert (x(2.0) - x(2.0 - dt)) / dt == pytest.approx(0.0, abs=1e-3)
+    with pytest.raises(ValueError, match="profile"):
+        Submovement(0.0, 1.0, (1.0, 0.0, 0.0), "linear")
