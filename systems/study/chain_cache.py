@@ -47,7 +47,7 @@ from esec_drake.study.variants import noise_seed
 # choreography, the models), then regenerate the golden chains
 # (python tests/block_world/test_golden_chains.py) and rebuild the libraries
 # (esec study --build-library): every cached chain of an older version is simulated again.
-CHAIN_FORMAT_VERSION = 8
+CHAIN_FORMAT_VERSION = 9
 
 # What a cached chain was found to be (chain_status)
 CACHED, MISSING, OTHER_INPUTS, UNREADABLE = "cached", "missing", "other inputs", "unreadable"
