@@ -20,11 +20,11 @@ debounced on its own: a new value that reverts within ``flicker_time`` is flicke
 dropped; one that persists, or that gives way to a third value rather than reverting,
 is a change, dated at its onset (the first frame with the new value). Changes whose
 onsets lie within ``merge_window`` of the earliest one share a column, stamped with that
-earliest onset; a later change makes the next column, and so does a second change of a
-T/N cell (a touch and its end, a touch and the split it makes, are two events however
-close). Nothing waits for the whole table to be quiet, so a grasp and the lift 0.1 s
-after it are two columns, and a motion during which some DSR cell keeps changing hides
-no event.
+earliest onset; a later change makes the next column, and so does the end of a touch
+begun in the group (a hit's touch and its end are two events however close; a touch and
+the split or the hiding it makes a frame later are one). Nothing waits for the whole
+table to be quiet, so a grasp and the lift 0.1 s after it are two columns, and a motion
+during which some DSR cell keeps changing hides no event.
 
 A hit is the exception to flicker: a touch shorter than ``flicker_time`` after which an
 object of the pair, still when the touch began, is seen moving (the two apart, and it
@@ -375,14 +375,14 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
         first = next((e[0] for e, m in zip(pending, makes) if m), None)
         if first is None or not (flush or t - first >= delay - _EPS):
             break
-        # A T/N cell changes once in a column: a touch and its end (a hit's, however
-        # brief) are two events.
-        group, in_group = [], set()
+        # A touch and its end are two columns, however close (a hit's); a touch and what
+        # it does at once, a knife's split or a cover's hiding a frame later, is one event.
+        group = []
         for e in pending:
-            if e[0] > first + params.merge_window + _EPS or (e[2] < _N and e[2] in in_group):
+            if e[0] > first + params.merge_window + _EPS or (
+                    e[2] < _N and e[3] not in ("X", "A") and any(g[2] == e[2] for g in group)):
                 break
             group.append(e)
-            in_group.add(e[2])
         pending = pending[len(group):]
         cells = list(cells) if cells is not None else [None] * _CELLS
         for _, _, i, value in group:

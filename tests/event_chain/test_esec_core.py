@@ -459,6 +459,23 @@ def test_a_short_value_that_gives_way_to_another_is_a_change():
     assert [c.frame for c in esec.columns] == [0, 60, 63]
 
 
+@pytest.mark.parametrize("touch_frames", [1, 2])
+def test_a_split_within_the_merge_window_of_the_touch_is_one_event(touch_frames):
+    """The same knife splitting the cube 1-2 frames after it touches it (within
+    merge_window): one event, the column reads X, as it does when the split is seen in
+    the frame of the touch; the touch's end (a hit's) would have made a column."""
+    def make(k):
+        t = ON_TABLE | {("hand", "lid")}
+        if 60 <= k < 60 + touch_frames:
+            t.add(("lid", "cube"))
+        gone = ("cube",) if k >= 60 + touch_frames else ()
+        return frame(k, t, destroyed=gone, hidden=gone)
+
+    esec = encode(make, 120)
+    assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", "X"]
+    assert [c.frame for c in esec.columns] == [0, 60]
+
+
 def test_changes_within_the_merge_window_share_a_column():
     def make(lag):
         def f(k):
