@@ -16,7 +16,10 @@ Decisions where the paper is silent or garbled (each is tested in tests/event_ch
   vertically, between objects): the contact is the upper object's underside, hidden
   from the camera, as for a knife across a block, whose edge on the block is seen
   neither from the front nor from above. Without clouds (tracks files, the geometry
-  oracle) the box gap alone decides.
+  oracle) the box gap alone decides. An object resting on a support does not touch
+  what the support rests on, however thin the support (``resting_on_support``: a block
+  on a 5 mm board, a pencil on paper), unless its box reaches nearer to that (a block
+  tilted half onto a board).
 * SSR. The paper's exception conditions ("xmin > xmax and xmax < xmin") can never hold
   as written; we read them as "the boxes do not overlap along that axis". Every
   relation whose ordering condition holds is a candidate; the candidate with the largest
@@ -106,6 +109,27 @@ def _points_within(cloud: np.ndarray, columns: dict, key, lo: np.ndarray,
     return cloud[idx]
 
 
+def resting_on_support(b: np.ndarray, visible: np.ndarray, kinds, tol: float,
+                       overlaps: np.ndarray) -> np.ndarray:
+    """(n, n) symmetric bool: one of the two rests on a third object that rests on the
+    other. "i rests on j": footprints overlapping, i's bottom within ``tol`` of j's top
+    and i the higher. i, resting on an object j that rests on k, is apart from k when its
+    bottom is nearer j's top than k's top: a block tilted half onto a board, its back
+    edge still on the table, has its box's bottom at the table and still touches it."""
+    lo, hi = b[:, UP], b[:, 3 + UP]
+    with np.errstate(invalid="ignore"):
+        rests = ((overlaps[..., 0] > 0) & (overlaps[..., 1] > 0)
+                 & (np.abs(lo[:, None] - hi[None, :]) <= tol) & (hi[:, None] > hi[None, :]))
+        rests &= visible[:, None] & visible[None, :]
+        np.fill_diagonal(rests, False)
+        support = np.array([k == "object" for k in kinds]) & visible
+        # (i, j, k): i on j, j on k, i's bottom nearer j's top than k's
+        nearer = 2.0 * lo[:, None, None] > hi[None, :, None] + hi[None, None, :]
+        apart = (rests[:, :, None] & rests[None, :, :] & support[None, :, None]
+                 & nearer).any(axis=1)
+    return apart | apart.T
+
+
 def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: RelationParams,
                     overlaps: np.ndarray | None = None) -> np.ndarray:
     """(n, n) symmetric bool touching matrix (diagonal False).
@@ -134,6 +158,12 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
                & between_objects)
     enclosed |= stacked
     near = (gaps <= tol) & both
+    # What rests on a support does not touch what the support rests on, however thin
+    # the support (a block pushed onto a 5 mm board, a pencil on a sheet of paper),
+    # although the boxes are within tol of each other.
+    apart = resting_on_support(b, visible, kinds, tol, ov)
+    near &= ~apart
+    enclosed &= ~apart
     if clouds is None:
         return near | enclosed
     touching = enclosed.copy()

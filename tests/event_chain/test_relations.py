@@ -227,6 +227,37 @@ def test_lying_on_needs_overlapping_footprints_and_not_ground_or_hand():
         assert not touching_of([low, on], kinds=kinds, clouds=far_clouds).any(), kinds
 
 
+@pytest.mark.parametrize("with_clouds", [False, True])
+def test_what_rests_on_a_thin_support_does_not_touch_what_it_rests_on(with_clouds):
+    """A block pushed onto a 5 mm board on the table, a pencil on a 2 mm sheet of
+    paper: each touches its support, the support touches the table, and the upper one
+    does not touch the table although its box is within the touch tolerance of it."""
+    kinds = ("ground", "object", "object")
+    for support, upper in (([0.0, 0.0, 0.0, 0.12, 0.10, 0.005],      # a board
+                            [0.03, 0.02, 0.005, 0.08, 0.07, 0.055]),   # a block on it
+                           ([0.0, 0.0, 0.0, 0.16, 0.12, 0.002],       # a sheet of paper
+                            [0.05, 0.05, 0.002, 0.06, 0.06, 0.152])):  # a pencil upright
+        boxes = [GROUND_BOX, support, upper]
+        clouds = [surface_cloud(GROUND_BOX, 0.05), surface_cloud(support),
+                  surface_cloud(upper)] if with_clouds else None
+        t = touching_of(boxes, kinds=kinds, clouds=clouds)
+        assert t[1, 2] and t[0, 1] and not t[0, 2], support
+        assert (t == t.T).all()
+
+
+def test_a_block_half_onto_a_board_still_touches_the_table():
+    """Tilted half onto the board, the block's back edge is still on the table: its box
+    reaches down to the table, below the board's top, so the table is the nearer."""
+    block = [0.05, 0.02, 0.0, 0.11, 0.07, 0.052]
+    board = [0.08, 0.0, 0.0, 0.20, 0.10, 0.005]
+    t = touching_of([GROUND_BOX, board, block], kinds=("ground", "object", "object"))
+    assert t[0, 2] and t[1, 2]
+    # the same block held 5 mm over the table with nothing under it touches it (the
+    # touch tolerance)
+    hover = [0.05, 0.02, 0.005, 0.11, 0.07, 0.057]
+    assert touching_of([GROUND_BOX, hover], kinds=("ground", "object"))[0, 1]
+
+
 def test_ground_never_encloses():
     """An object 1.5 cm above a large ground box is N; the same box as an ordinary
     object (a large tray) would enclose it and touch."""
