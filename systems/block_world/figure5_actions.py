@@ -7,9 +7,8 @@ others are written here the same way: a function ``(variant, timing="natural") -
 BlockWorldAction`` with the variability of ``actions.Variation`` (positions, sizes,
 approach, grip, carry, pauses, speeds, distractors). ``FIGURE5`` lists all 35 by the
 caption's number; ``ALL_ACTIONS`` maps every name to its function. Each script says what
-happens to the objects, as a person would do it, with one exception sized by the
-encoder, to be undone when the chain rules can see it: push_on_top's board is 1.5-2.5 cm
-high (on a thinner one the block stays within the touch tolerance, 1 cm, of the table).
+happens to the objects, as a person would do it; none is sized or timed for the
+encoder.
 """
 from __future__ import annotations
 
@@ -215,11 +214,11 @@ def knead(variant: int = 0, timing: str = "natural"):
 
 def push_on_top(variant: int = 0, timing: str = "natural"):
     """Push on top: a block is slid along the table and up onto a low, flat one (a
-    board 1.5-2.5 cm high, a step the hand lifts it over), where it stays."""
+    board or a book 0.5-2.5 cm high, a step the hand lifts it over), where it stays."""
     v = Variation("push_on_top", variant, timing)
     size, block = _block(v, "block", -0.10)
     board_size = (v.uniform(0.10, 0.14, 0.12, "board length"), 0.10,
-                  v.uniform(0.015, 0.025, 0.02, "board height"))
+                  v.uniform(0.005, 0.025, 0.02, "board height"))
     gap = v.uniform(0.02, 0.06, 0.04, "gap")
     board = np.array([block[0] + 0.5 * size[0] + gap + 0.5 * board_size[0],
                       block[1] + v.jitter(0.01), 0.5 * board_size[2]])
