@@ -2,7 +2,8 @@
 
 A human demonstration is modelled the way the paper's VR actions look: the hand block
 moves as a superposition of minimum-jerk submovements, and an object the hand grasps
-moves rigidly with it between grasp and release. Objects never rotate in the hide, so
+moves rigidly with it between grasp and release (an object struck and let go may glide
+on alone: ``glide``). Objects never rotate in the hide, so
 every box stays axis-aligned.
 
 Positions are box centres in the world frame (metres, z up; the table top is z = 0).
@@ -52,7 +53,8 @@ class Submovement:
 
 @dataclass(frozen=True)
 class SubmovementPath:
-    """A human-like motion: ``start`` plus a superposition of minimum-jerk submovements.
+    """A human-like motion: ``start`` plus a superposition of submovements (minimum-jerk
+    for a hand; see ``Submovement.profile``).
 
     Human reaching is well described as overlapping minimum-jerk submovements (Flash and
     Henis 1991): one submovement is a rest-to-rest reach with a bell-shaped speed; two

@@ -277,7 +277,7 @@ def hit_flick(variant: int = 0, timing: str = "natural"):
     s = _reach(v, start)                             # comes in to strike from 6 cm
     s.phase("strike")
     contact = v.uniform(0.05, 0.1, 0.07, "contact")
-    s.move((0.06, 0.0, 0.0), 0.35)                   # the strike, arriving fast
+    s.move((0.06, 0.0, 0.0), 0.35)                   # the strike (a reach, to rest)
     follow = v.uniform(0.015, 0.03, 0.02, "follow through")
     s.take("block")                                  # the block moves with the hand ...
     s.move((follow, 0.0, 0.0), contact * s.speed)    # ... while it follows through

@@ -27,12 +27,13 @@ table to be quiet, so a grasp and the lift 0.1 s after it are two columns, and a
 during which some DSR cell keeps changing hides no event.
 
 A hit is the exception to flicker: a touch shorter than ``flicker_time`` after which an
-object of the pair, still when the touch began, is seen moving (the two apart, and it
-carried by nothing else that moves) by ``flicker_time`` after the touch ended, is a
-touch and its end (a flick, a knock: the impulse lasts 50-100 ms). Its touch gives roles as a longer one does, and the T/N and
-SSR values its pair took while it lasted are changes; the cells since its onset are
-recomputed once it is known, as for a role. A graze moves nothing, and camera noise does
-not shift a box by the stable distance (``RelationFrame.moved``).
+object of the pair (kind object), still when the touch began, is seen moving (the two
+apart, and it not carried, ``_set_moving``) by ``flicker_time`` after the touch ended,
+is a touch and its end (a flick, a knock: the impulse lasts 50-100 ms). Its touch gives
+roles as a longer one does, and the T/N and SSR values its pair took while it lasted are
+changes; the cells since its onset are recomputed once it is known, as for a role. A
+graze moves nothing, and camera noise does not shift a box by the stable distance
+(``RelationFrame.moved``).
 
 A T/N or SSR change makes a column; a DSR change does so only as
 ``RelationParams.dsr_columns`` says (by default when one of two objects starts or stops
@@ -114,11 +115,13 @@ class ChainState(SharedWhenCopied):
     ``cells`` is the columns' debouncing (``CellTracks``). ``recent`` keeps, for the frames
     since the oldest touch change not yet confirmed, each relation frame with the
     ``CellTracks`` from before it: a role is confirmed ``flicker_time`` after its touch,
-    and the cells since then are recomputed with it. ``touch_still[a, b]``: object a was
-    still at the onset of the raw touch change of (a, b) now timed. ``brief`` holds the
-    touches shorter than ``flicker_time`` that may yet prove to be hits, as (onset t,
-    onset frame, end t, end frame, a, b, a still, b still); ``hits`` the hits confirmed
-    (onset t, end t, a, b), kept while the cells since their onset may be recomputed.
+    and the cells since then are recomputed with it; it reaches back to the onsets of
+    the ``brief`` touches too. ``touch_still[a, b]``: object a was still at the onset of
+    the raw touch change of (a, b) now timed. ``brief`` holds the touches shorter than
+    ``flicker_time`` that may yet prove to be hits, as (onset t, onset frame, end t, end
+    frame, a, b, a still, b still), for ``flicker_time`` after their end; ``hits`` the
+    hits confirmed (onset t, end t, a, b), kept while a replay may reach them or their
+    end is still a candidate (``flicker_time`` after it).
     """
 
     names: tuple[str, ...]
@@ -157,15 +160,28 @@ def initial_state(names, kinds) -> ChainState:
                       np.full((n, n), np.nan), np.zeros((n, n), dtype=int))
 
 
+def _set_moving(kinds, frame: RelationFrame, raw: np.ndarray) -> np.ndarray:
+    """(n,) the objects (kind "object", not destroyed) that move now and are not carried:
+    held by a moving hand, or touching a moving object so held (a knife the hand lifts
+    off the piece it rested on, a grain in a spoon). A block struck with a lid on it
+    moves with the lid and is still set moving."""
+    is_hand = np.array([k == "hand" for k in kinds])
+    moving = frame.moved
+    held = (raw & (moving & is_hand)[None, :]).any(axis=1)
+    carried = held | (raw & (moving & held)[None, :]).any(axis=1)
+    is_object = np.array([k == "object" for k in kinds])
+    return moving & is_object & ~frame.destroyed & ~carried
+
+
 def _debounce_touch(state: ChainState, frame: RelationFrame, flicker_time: float):
     """Confirm raw touch changes that persisted ``flicker_time``, and hits.
 
     A touch that ends sooner is flicker unless it is a hit: an object of the pair that
-    was still when the touch began is seen moving, the two apart again and it in touch
-    with nothing else that moves, by ``flicker_time`` after the touch ended (a flick, a
-    knock). A hand that grazes a block
-    leaves it where it was, and camera noise does not shift a box by the stable distance;
-    a pair that touches again before that was flickering into its touch.
+    was still when the touch began is seen moving, the two apart again and it not
+    carried (``_set_moving``), by ``flicker_time`` after the touch ended (a flick, a
+    knock). A hand that grazes a block leaves it where it was, and camera noise does not
+    shift a box by the stable distance; a pair that touches again before that was
+    flickering into its touch.
 
     Returns the new (touch, touch_raw, touch_since, touch_since_frame, touch_still,
     brief), the confirmed events as (onset t, onset frame, i, j, now touching), oldest
@@ -186,26 +202,27 @@ def _debounce_touch(state: ChainState, frame: RelationFrame, flicker_time: float
     events = [(float(since[a, b]), int(since_frame[a, b]), int(a), int(b), bool(raw[a, b]))
               for a, b in zip(*np.nonzero(np.triu(confirm, 1)))]
     touch = np.where(confirm, raw, state.touch)
-    brief = [e for e in state.brief if not raw[e[4], e[5]]]
+    # a brief touch is a hit only if the motion is seen within flicker_time of its end
+    # (aged first: the first frame after the hand was out of sight may be much later)
+    brief = [e for e in state.brief
+             if not raw[e[4], e[5]] and frame.t - e[2] <= flicker_time + _EPS]
     hits = []
     if moved is not None:
-        ended = changed & ~raw & ~state.touch  # a touch that ended before it was confirmed
+        # a touch that ended before it was confirmed, and lasted less than flicker_time
+        # (not a long one whose frames were skipped while the hand was out of sight)
+        ended = (changed & ~raw & ~state.touch
+                 & (frame.t - state.touch_since <= flicker_time + _EPS))
         brief += [(float(state.touch_since[a, b]), int(state.touch_since_frame[a, b]),
                    frame.t, frame.frame, int(a), int(b), bool(was_still[a, b]),
                    bool(was_still[b, a])) for a, b in zip(*np.nonzero(np.triu(ended, 1)))]
-        # Set moving by the touch, not carried: in touch with nothing else that moves (a
-        # knife the hand lifts off a piece it rested on moves with the hand).
-        carried = (raw & moved[None, :] & ~np.eye(n, dtype=bool)).any(axis=1)
-        set_moving = moved & ~carried
-        waiting = []
-        for entry in brief:
-            t0, f0, t1, f1, a, b, still_a, still_b = entry
-            if (still_a and set_moving[a]) or (still_b and set_moving[b]):
+        struck = _set_moving(state.kinds, frame, raw)
+        for t0, f0, t1, f1, a, b, still_a, still_b in brief:
+            if (still_a and struck[a]) or (still_b and struck[b]):
                 hits.append((t0, t1, a, b))
                 events += [(t0, f0, a, b, True), (t1, f1, a, b, False)]
-            elif frame.t - t1 < flicker_time - _EPS:
-                waiting.append(entry)
-        brief = waiting
+        hit_pairs = {(h[2], h[3]) for h in hits}
+        brief = [e for e in brief if (e[4], e[5]) not in hit_pairs]
+    brief = [e for e in brief if frame.t - e[2] < flicker_time - _EPS]
     since = np.where(differs & ~confirm, since, np.nan)
     return touch, raw, since, since_frame, still, tuple(brief), sorted(events), hits
 
@@ -315,15 +332,14 @@ def _debounce_cells(tracks: CellTracks, cells: tuple, frame: RelationFrame,
         candidate[i] = since[i] = None
 
     for i, c in enumerate(cells):
-        if c == value[i]:  # back to the confirmed value: what came between was flicker ...
-            if candidate[i] is None or not any(
-                    k == i and t0 - _EPS <= since[i][0] < t1 for k, t0, t1 in hit_cells):
-                candidate[i] = since[i] = None
-                continue
-            confirm(i, candidate[i], since[i])  # ... or a hit, and this is its end
+        if c == value[i] and (candidate[i] is None or not any(
+                k == i and t0 - _EPS <= since[i][0] < t1 for k, t0, t1 in hit_cells)):
+            candidate[i] = since[i] = None  # back to the confirmed value: flicker
+            continue
         if candidate[i] is not None and c != candidate[i]:
-            # the new value went on to a third one instead of reverting: it was a change
-            # (a knife that touches the bread and splits it at once: T, then X)
+            # the new value went on to a third one instead of reverting (a knife that
+            # touches the bread and splits it at once: T, then X), or it was a hit's and
+            # reverts at the hit's end: it was a change
             confirm(i, candidate[i], since[i])
         if c != candidate[i]:
             candidate[i], since[i] = c, now
@@ -365,8 +381,9 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
     """Close the groups of changes no later change can be dated into any more (all of
     them: ``flush``). A group is the changes within ``merge_window`` of its first
     column-making change (a T/N or SSR change, and the DSR changes ``dsr_columns`` names),
-    with the DSR changes dated before it; it makes a column if it changes a
-    column-making cell, otherwise its DSR changes wait for the next column."""
+    with the DSR changes dated before it, and ends before a touch begun in it ends; it
+    makes a column if it changes a column-making cell, otherwise its DSR changes wait
+    for the next column."""
     delay = params.merge_window + params.flicker_time + params.dsr_window
     pending, columns, cells = tracks.pending, tracks.columns, tracks.last_cells
     closed = tracks.closed
@@ -375,14 +392,20 @@ def _close_columns(tracks: CellTracks, t: float, params: RelationParams,
         first = next((e[0] for e, m in zip(pending, makes) if m), None)
         if first is None or not (flush or t - first >= delay - _EPS):
             break
-        # A touch and its end are two columns, however close (a hit's); a touch and what
-        # it does at once, a knife's split or a cover's hiding a frame later, is one event.
-        group = []
+        # A touch and its end are two columns, however close (a hit's): the group ends
+        # before the onset of the end. A touch and what it does at once, a knife's split
+        # or a cover's hiding a frame later, is one event.
+        end = first + params.merge_window + _EPS
+        touched = set()
         for e in pending:
-            if e[0] > first + params.merge_window + _EPS or (
-                    e[2] < _N and e[3] not in ("X", "A") and any(g[2] == e[2] for g in group)):
+            if e[0] > end:
                 break
-            group.append(e)
+            if e[2] < _N and e[3] == "N" and e[2] in touched:
+                end = e[0] - _EPS
+                break
+            if e[2] < _N and e[3] == "T":
+                touched.add(e[2])
+        group = [e for e in pending if e[0] <= end]
         pending = pending[len(group):]
         cells = list(cells) if cells is not None else [None] * _CELLS
         for _, _, i, value in group:
@@ -423,7 +446,7 @@ def step(state: ChainState, frame: RelationFrame, params: RelationParams) -> Cha
     touch, touch_raw, touch_since, since_frame, still, brief, events, new_hits = \
         _debounce_touch(state, frame, params.flicker_time)
     roles = list(state.roles)
-    replay_onsets = [(h[0], None) for h in new_hits]
+    replay_onsets = [(h[0], None) for h in new_hits]  # as _assign_roles's (t, frame)
     _assign_roles(state, events, roles, replay_onsets)
     roles = tuple(roles)
 

@@ -459,20 +459,21 @@ def test_a_short_value_that_gives_way_to_another_is_a_change():
     assert [c.frame for c in esec.columns] == [0, 60, 63]
 
 
+@pytest.mark.parametrize("outcome", ["X", "A"])
 @pytest.mark.parametrize("touch_frames", [1, 2])
-def test_a_split_within_the_merge_window_of_the_touch_is_one_event(touch_frames):
+def test_a_split_within_the_merge_window_of_the_touch_is_one_event(touch_frames, outcome):
     """The same knife splitting the cube 1-2 frames after it touches it (within
-    merge_window): one event, the column reads X, as it does when the split is seen in
-    the frame of the touch; the touch's end (a hit's) would have made a column."""
+    merge_window), or a cover hiding it: one event, the column reads X (A), as it does
+    when it is seen in the frame of the touch; a touch's end (a hit's) makes a column."""
     def make(k):
         t = ON_TABLE | {("hand", "lid")}
         if 60 <= k < 60 + touch_frames:
             t.add(("lid", "cube"))
         gone = ("cube",) if k >= 60 + touch_frames else ()
-        return frame(k, t, destroyed=gone, hidden=gone)
+        return frame(k, t, destroyed=gone if outcome == "X" else (), hidden=gone)
 
     esec = encode(make, 120)
-    assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", "X"]
+    assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", outcome]
     assert [c.frame for c in esec.columns] == [0, 60]
 
 
@@ -544,28 +545,35 @@ def test_a_short_touch_before_hiding_gives_T_then_A():
     assert [c.tn[ROW["1,2"]] for c in esec.columns] == ["U", "T", "A"]
 
 
-def flick(touch_frames, moving=(), retouch=None):
-    """The hand strikes the cube at frame 30 for ``touch_frames`` frames and leaves it;
-    the cube moves in the frames ``moving``; ``retouch``: the hand touches it again from
-    that frame on, for good."""
+def flick(touch_frames, moving=(), retouch=None, hand_moves=True, hand_hidden=(), fps=FPS):
+    """The hand strikes the cube at frame 30 for ``touch_frames`` frames and leaves it
+    (SSR hand-cube ArT while touching, else Ar); the cube moves in the frames
+    ``moving``, the hand in every frame (``hand_moves``) and is out of sight in
+    ``hand_hidden``; ``retouch``: the hand touches the cube again from that frame on."""
     def make(k):
         t = set(ON_TABLE)
-        if 30 <= k < 30 + touch_frames or (retouch is not None and k >= retouch):
+        touching = 30 <= k < 30 + touch_frames or (retouch is not None and k >= retouch)
+        if touching:
             t.add(("hand", "cube"))
-        return frame(k, t, moved=("hand", "cube") if k in moving else ("hand",))
+        moved = ("hand",) * hand_moves + ("cube",) * (k in moving)
+        return frame(k, t, hidden=("hand",) * (k in hand_hidden), fps=fps, moved=moved,
+                     ssr={("hand", "cube"): "ArT" if touching else "Ar"})
     return make
 
 
-@pytest.mark.parametrize("touch_frames", [1, 2, 3, 5])
-def test_a_brief_touch_that_sets_the_object_moving_is_a_hit(touch_frames):
-    """A flick: the hand's touch lasts 1-5 frames (33-167 ms, under flicker_time) and
-    the cube, still until then, slides away: role 1 and two columns, the touch and its
-    end, even when they are closer than the merge window."""
+@pytest.mark.parametrize("fps", [30.0, 25.0, 24.0])
+@pytest.mark.parametrize("touch_frames", [1, 2, 3, 4])
+def test_a_brief_touch_that_sets_the_object_moving_is_a_hit(touch_frames, fps):
+    """A flick: the hand's touch lasts 1-4 frames (under flicker_time) and the cube,
+    still until then, slides away: role 1 and two columns, the touch and its end, in
+    T/N and in SSR, even when they are closer than the merge window."""
     end = 30 + touch_frames
-    esec = encode(flick(touch_frames, moving=range(end + 2, end + 22)), 120)
+    esec = encode_frames([flick(touch_frames, moving=range(end + 2, end + 22), fps=fps)(k)
+                          for k in range(120)])
     assert esec.roles["1"] == "cube"
     assert [c.frame for c in esec.columns] == [0, 30, end]
     assert [c.tn[ROW["H,1"]] for c in esec.columns] == ["U", "T", "N"]
+    assert [c.ssr[ROW["H,1"]] for c in esec.columns] == ["U", "ArT", "Ar"]
 
 
 def test_a_hit_on_an_object_that_already_has_its_role():
@@ -573,34 +581,69 @@ def test_a_hit_on_an_object_that_already_has_its_role():
     touch and its end are columns of H,1 too."""
     def make(k):
         t = set(ON_TABLE)
-        if 10 <= k < 50 or 90 <= k < 93:
+        touching = 10 <= k < 50 or 90 <= k < 93
+        if touching:
             t.add(("hand", "cube"))
-        return frame(k, t, moved=("hand", "cube") if 95 <= k < 115 else ("hand",))
+        return frame(k, t, moved=("hand", "cube") if 95 <= k < 115 else ("hand",),
+                     ssr={("hand", "cube"): "ArT" if touching else "Ar"})
 
     esec = encode(make, 160)
     assert [c.frame for c in esec.columns] == [0, 10, 50, 90, 93]
     assert [c.tn[ROW["H,1"]] for c in esec.columns] == ["U", "T", "N", "T", "N"]
+    assert [c.ssr[ROW["H,1"]] for c in esec.columns] == ["U", "ArT", "Ar", "ArT", "Ar"]
+
+
+def test_a_hit_on_a_block_with_a_lid_on_it():
+    """The struck cube slides away with the lid lying on it: both move, the cube is in
+    touch with the moving lid, but nothing that moves holds it: a hit."""
+    def make(k):
+        t = set(ON_TABLE) | {("lid", "cube")}
+        t.discard(("lid", "table"))
+        if 30 <= k < 33:
+            t.add(("hand", "cube"))
+        return frame(k, t, moved=("hand", "cube", "lid") if 35 <= k < 55 else ("hand",))
+
+    esec = encode(make, 120)
+    assert esec.roles["1"] == "cube"
+    assert [c.tn[ROW["H,1"]] for c in esec.columns][:3] == ["U", "T", "N"]
+    assert [c.frame for c in esec.columns][:3] == [0, 30, 33]
 
 
 @pytest.mark.parametrize("case", ["graze", "already moving", "touches again",
-                                  "moves too late", "motion not known"])
+                                  "moves too late", "motion not known", "hand away"])
 def test_a_brief_touch_that_moves_nothing_is_flicker(case):
     """A graze leaves the cube where it was; a cube already sliding when touched was not
-    set moving by the touch; a touch just before the grasp flickers into it; a cube that
-    starts to move more than flicker_time after the touch ended was moved by something
-    else; frames that do not say what moved (written by hand) see no hit."""
+    set moving by the touch; a touch just before the grasp flickers into it (the cube
+    moves, the hand still, before the grasp is confirmed); a cube that starts to move
+    more than flicker_time after the touch ended was moved by something else, also when
+    the hand was out of sight in between; frames that do not say what moved (written by
+    hand) see no hit."""
     make = {"graze": flick(3),
             "already moving": flick(3, moving=range(0, 60)),
-            "touches again": flick(3, moving=range(45, 65), retouch=36),
+            "touches again": flick(3, moving=range(36, 40), retouch=35, hand_moves=False),
             "moves too late": flick(3, moving=range(33 + 7, 60)),
-            "motion not known": lambda k: frame(k, _pairs(flick(3)(k)))}[case]
+            "motion not known": lambda k: frame(k, _pairs(flick(3)(k))),
+            "hand away": flick(3, moving=range(70, 90), hand_hidden=range(34, 70))}[case]
     esec = encode(make, 120)
     if case == "touches again":
-        assert [c.frame for c in esec.columns] == [0, 36]
+        assert [c.frame for c in esec.columns] == [0, 35]
         assert [c.tn[ROW["H,1"]] for c in esec.columns] == ["U", "T"]
     else:
         assert esec.roles["1"] is None
         assert [c.frame for c in esec.columns] == [0]
+
+
+def test_a_hand_that_leaves_after_a_brief_touch_is_not_struck():
+    """The hand puts the cube down, lets go, rests, brushes it for 2 frames and then
+    leaves: the hand was still at the brush and then moves, but a hand is not struck."""
+    def make(k):
+        t = set(ON_TABLE)
+        if 10 <= k < 50 or 60 <= k < 62:
+            t.add(("hand", "cube"))
+        return frame(k, t, moved=("hand",) if k < 45 or k >= 63 else ())
+
+    esec = encode(make, 120)
+    assert [c.frame for c in esec.columns] == [0, 10, 50]
 
 
 def test_a_brief_touch_of_a_carried_object_is_not_a_hit():
