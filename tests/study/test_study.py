@@ -417,9 +417,9 @@ def test_full_oracle_study_targets(tmp_path):
     natural variability of the block world: at most 1 % wrong (met), ESEC median P >= SEC
     median P for every action but chop and take_down (known misses: chop 58.3 against
     59.2, take_down 82.9 against 83.2). The accuracy target, 97 %, is not met (issue 12
-    open: 96.7 % measured on 2026-12-21 with chain format 8, 0 wrong, 10 unknown); the
-    test holds the measured level, 96 %, and the share of trials predicted later than the
-    oracle limit at the measured 39 % or a little more. Speed is measured by ``esec bench
+    open: 96.7 % measured with chain format 8 on 2026-12-21 and 9 on 2026-12-25, 0
+    wrong, 10 unknown); the test holds the measured level, 96 %, and the share of trials
+    predicted later than the oracle limit at the measured 39 % or a little more. Speed is measured by ``esec bench
     --study-baseline``, not here: tests do not assert wall-clock time."""
     assert main(["--out", str(tmp_path), "--jobs", "2", "--perception", "oracle"]) == 0
     s = json.loads((tmp_path / "results.json").read_text())["summary"]
