@@ -3,8 +3,7 @@
 A human demonstration is modelled the way the paper's VR actions look: the hand block
 moves as a superposition of minimum-jerk submovements, and an object the hand grasps
 moves rigidly with it between grasp and release (an object struck and let go may glide
-on alone: ``glide``). Objects never rotate in the hide, so
-every box stays axis-aligned.
+on alone: ``glide``). Objects never rotate in the hide, so every box stays axis-aligned.
 
 Positions are box centres in the world frame (metres, z up; the table top is z = 0).
 """

@@ -215,7 +215,7 @@ def _debounce_touch(state: ChainState, frame: RelationFrame, flicker_time: float
         brief += [(float(state.touch_since[a, b]), int(state.touch_since_frame[a, b]),
                    frame.t, frame.frame, int(a), int(b), bool(was_still[a, b]),
                    bool(was_still[b, a])) for a, b in zip(*np.nonzero(np.triu(ended, 1)))]
-        struck = _set_moving(state.kinds, frame, raw)
+        struck = _set_moving(state.kinds, frame, raw) if brief else None
         for t0, f0, t1, f1, a, b, still_a, still_b in brief:
             if (still_a and struck[a]) or (still_b and struck[b]):
                 hits.append((t0, t1, a, b))

@@ -109,24 +109,28 @@ def _points_within(cloud: np.ndarray, columns: dict, key, lo: np.ndarray,
     return cloud[idx]
 
 
-def resting_on_support(b: np.ndarray, visible: np.ndarray, kinds, tol: float,
-                       overlaps: np.ndarray) -> np.ndarray:
-    """(n, n) symmetric bool: one of the two rests on a third object that rests on the
-    other. "i rests on j": footprints overlapping, i's bottom within ``tol`` of j's top
-    and i the higher. i, resting on an object j that rests on k, is apart from k when its
-    bottom is nearer j's top than k's top: a block tilted half onto a board, its back
-    edge still on the table, has its box's bottom at the table and still touches it."""
+def resting_on_support(b: np.ndarray, visible: np.ndarray, is_object: np.ndarray,
+                       tol: float, overlaps: np.ndarray) -> np.ndarray:
+    """(n, n) symmetric bool: one of the two rests on a third object (``is_object``)
+    that rests on the other. "i rests on j": footprints overlapping, i's bottom within
+    ``tol`` of j's top and i the higher. i, resting on an object j that rests on k, is
+    apart from k when its bottom is nearer j's top than k's top: a block tilted half onto
+    a board, its back edge still on the table, has its box's bottom at the table and
+    still touches it."""
+    n = len(b)
     lo, hi = b[:, UP], b[:, 3 + UP]
     with np.errstate(invalid="ignore"):
         rests = ((overlaps[..., 0] > 0) & (overlaps[..., 1] > 0)
                  & (np.abs(lo[:, None] - hi[None, :]) <= tol) & (hi[:, None] > hi[None, :]))
-        rests &= visible[:, None] & visible[None, :]
-        np.fill_diagonal(rests, False)
-        support = np.array([k == "object" for k in kinds]) & visible
-        # (i, j, k): i on j, j on k, i's bottom nearer j's top than k's
+    rests &= visible[:, None] & visible[None, :]
+    np.fill_diagonal(rests, False)
+    on_support = rests & is_object[None, :]
+    if not on_support.any():  # most frames: nothing lies on an object
+        return np.zeros((n, n), dtype=bool)
+    # (i, j, k): i on support j, j on k, i's bottom nearer j's top than k's
+    with np.errstate(invalid="ignore"):
         nearer = 2.0 * lo[:, None, None] > hi[None, :, None] + hi[None, None, :]
-        apart = (rests[:, :, None] & rests[None, :, :] & support[None, :, None]
-                 & nearer).any(axis=1)
+    apart = (on_support[:, :, None] & rests[None, :, :] & nearer).any(axis=1)
     return apart | apart.T
 
 
@@ -161,7 +165,7 @@ def touching_matrix(b: np.ndarray, visible: np.ndarray, clouds, kinds, params: R
     # What rests on a support does not touch what the support rests on, however thin
     # the support (a block pushed onto a 5 mm board, a pencil on a sheet of paper),
     # although the boxes are within tol of each other.
-    apart = resting_on_support(b, visible, kinds, tol, ov)
+    apart = resting_on_support(b, visible, covering, tol, ov)
     near &= ~apart
     enclosed &= ~apart
     if clouds is None:
